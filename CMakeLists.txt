@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(masa VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless told otherwise: the product runs in real time on one core.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MASA_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(MASA_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(MASA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(MASA_BUILD_TRAINING "Build masa-train when libtorch is found" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
+include(MasaTargets)
+include(MasaDependencies)
+
+# Where the running program finds configs/ and models/ unless MASA_DATA_DIR says otherwise.
+set(MASA_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
+
+enable_testing()
+
+# Every folder with a CMakeLists.txt joins the build: new libraries, agents and tests need no
+# edit here, so parallel work does not collide on this file.
+masa_add_subdirectories(libs)
+add_subdirectory(runtime)
+add_subdirectory(agents)
+add_subdirectory(apps)
+if(MASA_BUILD_TRAINING)
+  add_subdirectory(training)
+endif()
+if(MASA_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(MASA_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

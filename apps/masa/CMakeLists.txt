@@ -1,0 +1,26 @@
+# The masa command: one binary, one file per subcommand (cmd_*.cpp registers itself).
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
+                OUTPUT_VARIABLE MASA_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT MASA_GIT_HASH)
+  set(MASA_GIT_HASH "unknown")
+endif()
+pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
+
+file(GLOB MASA_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+list(REMOVE_ITEM MASA_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp")
+# Commands as an object library so tests can drive them in-process and registrations survive.
+add_library(masa_cli OBJECT ${MASA_CLI_SOURCES})
+target_include_directories(masa_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_options(masa_cli PRIVATE ${MASA_WARNINGS})
+target_compile_definitions(masa_cli PRIVATE MASA_GIT_HASH="${MASA_GIT_HASH}" MASA_VERSION="${PROJECT_VERSION}")
+target_link_libraries(masa_cli PUBLIC masa::agents masa::runtime masa::audio_io masa::dsp CLI11::CLI11 spdlog::spdlog
+                      PkgConfig::LIBCRYPTO)
+file(GLOB MASA_CLI_DEPS "${CMAKE_CURRENT_SOURCE_DIR}/*.cmake")
+foreach(dep IN LISTS MASA_CLI_DEPS)
+  include("${dep}")
+endforeach()
+
+add_executable(masa main.cpp)
+target_compile_options(masa PRIVATE ${MASA_WARNINGS})
+# Object libraries pass their objects only to direct consumers: name both.
+target_link_libraries(masa PRIVATE masa_cli masa_agents)

@@ -1,0 +1,246 @@
+#include "offline_run.hpp"
+
+#include <openssl/evp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+
+#include <spdlog/spdlog.h>
+
+#include "masa/dsp/resampler.hpp"
+#include "masa/runtime/array_config.hpp"
+#include "masa/runtime/graph.hpp"
+#include "masa/runtime/offline_executor.hpp"
+#include "masa/runtime/run_recorder.hpp"
+#include "masa/runtime/set_config.hpp"
+
+namespace masa::cli {
+
+namespace fs = std::filesystem;
+
+std::string sha256_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw audio_io::AudioFileError(path.string() + ": cannot read");
+  EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+  EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    if (in.gcount() > 0) EVP_DigestUpdate(ctx, buf.data(), static_cast<size_t>(in.gcount()));
+  }
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_DigestFinal_ex(ctx, md, &len);
+  EVP_MD_CTX_free(ctx);
+  std::string hex;
+  char b[3];
+  for (unsigned int i = 0; i < len; ++i) {
+    std::snprintf(b, sizeof b, "%02x", md[i]);
+    hex += b;
+  }
+  return hex;
+}
+
+audio_io::AudioData load_input(const fs::path& path, const std::function<void(const std::string&)>& notice) {
+  audio_io::AudioData audio = audio_io::read_audio(path);
+  if (const int64_t bad = audio_io::first_non_finite(audio.samples); bad >= 0) {
+    const int64_t frame = bad / audio.channels;
+    const int channel = static_cast<int>(bad % audio.channels);
+    char t[32];
+    std::snprintf(t, sizeof t, "%.6f", static_cast<double>(frame) / audio.sample_rate);
+    throw audio_io::AudioFileError(path.string() + ": sample " + std::to_string(frame) + " (t = " + t + " s) of channel " +
+                                   std::to_string(channel) + " is " +
+                                   (std::isnan(audio.samples[static_cast<size_t>(bad)]) ? "NaN" : "infinite") +
+                                   "; the input must be finite");
+  }
+  if (audio.sample_rate != rt::kSampleRate) {
+    if (notice) {
+      notice(path.string() + ": sample rate " + std::to_string(audio.sample_rate) + " Hz, resampling to 48000 Hz");
+    }
+    audio_io::AudioData out;
+    out.sample_rate = rt::kSampleRate;
+    out.channels = audio.channels;
+    std::vector<std::vector<float>> chans;
+    for (int c = 0; c < audio.channels; ++c) chans.push_back(dsp::resample(audio.channel(c), audio.sample_rate, rt::kSampleRate));
+    const size_t frames = chans[0].size();
+    out.samples.resize(frames * static_cast<size_t>(audio.channels));
+    for (size_t f = 0; f < frames; ++f)
+      for (int c = 0; c < audio.channels; ++c) out.samples[f * static_cast<size_t>(audio.channels) + static_cast<size_t>(c)] = chans[static_cast<size_t>(c)][f];
+    return out;
+  }
+  return audio;
+}
+
+void check_destination(const fs::path& dest, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(dest, ec) && !overwrite) {
+    throw rt::ConfigError(dest.string() + ": already exists; choose another --out or pass --overwrite");
+  }
+  if (fs::exists(dest, ec) && !fs::is_directory(dest, ec)) {
+    throw rt::ConfigError(dest.string() + ": exists and is not a directory");
+  }
+}
+
+fs::path make_temp_dir_beside(const fs::path& dest) {
+  fs::path parent = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
+  fs::create_directories(parent);
+  std::random_device rd;
+  for (int i = 0; i < 100; ++i) {
+    // Built piecewise: GCC 12 gives a false -Wrestrict on a chained string concatenation here.
+    std::string name = ".";
+    name.append(dest.filename().string()).append(".partial-").append(std::to_string(::getpid()));
+    name.append("-").append(std::to_string(rd() % 100000));
+    fs::path p = parent / name;
+    std::error_code ec;
+    if (fs::create_directory(p, ec)) return p;
+  }
+  throw rt::ConfigError(parent.string() + ": cannot create a temporary directory");
+}
+
+void commit_directory(const fs::path& tmp, const fs::path& dest, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(dest, ec)) {
+    if (!overwrite) throw rt::ConfigError(dest.string() + ": already exists");
+    fs::path old = make_temp_dir_beside(dest);
+    fs::remove(old);
+    fs::rename(dest, old);
+    fs::rename(tmp, dest);
+    fs::remove_all(old, ec);
+    return;
+  }
+  fs::rename(tmp, dest);
+}
+
+namespace {
+
+// Removes the temporary directory unless the run completed.
+struct TempDirGuard {
+  fs::path path;
+  bool keep = false;
+  ~TempDirGuard() {
+    if (!keep) {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  }
+};
+
+nlohmann::json resolved_set(const rt::Graph& g) {
+  nlohmann::json j;
+  j["name"] = g.set_name;
+  if (g.array) {
+    j["array"]["name"] = g.array->name;
+    j["array"]["speed_of_sound"] = g.array->speed_of_sound;
+    for (const auto& m : g.array->mics) j["array"]["mics"].push_back({m.x, m.y, m.z});
+  }
+  for (const auto& h : g.agents) {
+    nlohmann::json a{{"name", h->name()}, {"type", h->type()}, {"latency_samples", h->agent().latency_samples()}};
+    a["params"] = nlohmann::json::object();
+    for (const auto& p : h->declaration().params()) a["params"][p.name()] = p.value_text();
+    j["agents"].push_back(a);
+  }
+  for (const auto& q : g.topics) {
+    nlohmann::json t{{"name", q->name()}, {"type", q->type().ros_type}, {"latency_s", q->settings().latency_s},
+                     {"depth", q->settings().depth}, {"published", q->published()}, {"dropped", q->dropped()}};
+    for (const auto* p : q->publishers()) t["publishers"].push_back(p->name());
+    for (const auto& s : q->subscribers()) t["subscribers"].push_back(s.host->name());
+    j["topics"].push_back(t);
+  }
+  return j;
+}
+
+nlohmann::json statistics(const rt::Graph& g) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& h : g.agents) {
+    const auto& s = h->stats();
+    nlohmann::json a{{"process_calls", s.process_calls},
+                     {"process_mean_us", s.mean_process_seconds() * 1e6},
+                     {"process_max_us", s.process_seconds_max * 1e6},
+                     {"process_total_s", s.process_seconds_total},
+                     {"messages_received", s.messages_received},
+                     {"messages_published", s.messages_published},
+                     {"messages_dropped", s.messages_dropped},
+                     {"messages_late", s.messages_late},
+                     {"timer_fires", s.timer_fires}};
+    for (const auto& c : h->declaration().counters()) a["counters"][c.name()] = c.value();
+    for (const auto& w : h->declaration().warnings()) a["warnings"][w.name()] = w.count();
+    j[h->name()] = a;
+  }
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json run_offline(const OfflineRunRequest& req) {
+  const fs::path data_dir = req.data_dir.empty() ? rt::default_data_dir() : req.data_dir;
+  const rt::SetConfig set = rt::load_set(req.set, data_dir);
+  rt::GraphOptions gopt;
+  gopt.data_dir = data_dir;
+  for (const auto& o : req.overrides) gopt.overrides.push_back(rt::parse_override(o));
+  check_destination(req.out, req.overwrite);
+
+  const audio_io::AudioData input = load_input(req.input, [](const std::string& s) { spdlog::warn("{}", s); });
+  gopt.input_channels = input.channels;
+  rt::Graph graph = rt::build_graph(set, gopt);
+  for (const auto& n : graph.notices) spdlog::info("{}", n);
+
+  std::vector<std::vector<float>> channels;
+  for (int c = 0; c < input.channels; ++c) channels.push_back(input.channel(c));
+
+  TempDirGuard tmp{make_temp_dir_beside(req.out)};
+  const auto wall0 = std::chrono::steady_clock::now();
+  rt::OfflineExecutor exec(graph, [](const std::string& s) { spdlog::warn("{}", s); });
+  rt::RunRecorder recorder(tmp.path, graph);
+  exec.set_observer(&recorder);
+  rt::ConfigureContext ctx;
+  ctx.data_dir = data_dir;
+  ctx.info = [](const std::string& s) { spdlog::info("{}", s); };
+  ctx.warn = [](const std::string& s) { spdlog::warn("{}", s); };
+  exec.start(ctx);
+
+  const double seconds = static_cast<double>(input.frames()) / rt::kSampleRate;
+  const bool show = req.progress && seconds > 5.0;
+  int last_pct = -1;
+  exec.run(channels, [&](double f) {
+    const int pct = static_cast<int>(f * 100);
+    if (show && pct / 10 != last_pct / 10) {
+      std::fprintf(stderr, "  %s: %3d%% of %.1f s\n", set.name.c_str(), pct, seconds);
+      last_pct = pct;
+    }
+  });
+  exec.stop();
+  recorder.close();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  nlohmann::json manifest;
+  manifest["masa_version"] = MASA_VERSION;
+  manifest["git_hash"] = MASA_GIT_HASH;
+  manifest["executor"] = "offline";
+  manifest["input"] = {{"path", fs::absolute(req.input).string()},
+                       {"sha256", sha256_file(req.input)},
+                       {"channels", input.channels},
+                       {"sample_rate", rt::kSampleRate},
+                       {"frames", input.frames()},
+                       {"seconds", seconds}};
+  manifest["set"] = resolved_set(graph);
+  manifest["set"]["source"] = set.source.string();
+  manifest["overrides"] = req.overrides;
+  manifest["statistics"] = statistics(graph);
+  manifest["blocks"] = exec.blocks_done();
+  manifest["wall_seconds"] = wall;
+  manifest["real_time_factor"] = seconds > 0 ? wall / seconds : 0.0;  // < 1 is faster than real time
+  {
+    std::ofstream m(tmp.path / "manifest.json");
+    m << manifest.dump(2) << "\n";
+    if (!m) throw rt::ConfigError((tmp.path / "manifest.json").string() + ": cannot write");
+  }
+  commit_directory(tmp.path, req.out, req.overwrite);
+  tmp.keep = true;
+  return manifest;
+}
+
+}  // namespace masa::cli

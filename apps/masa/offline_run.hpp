@@ -1,0 +1,42 @@
+#pragma once
+// `masa run` as a function: a set on a file with the offline executor, results written to a
+// temporary directory and renamed into place only when complete. Also used by demo and eval.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "masa/audio_io/wav_file.hpp"
+
+namespace masa::cli {
+
+struct OfflineRunRequest {
+  std::string set;                      // name or path
+  std::filesystem::path input;          // multichannel WAV
+  std::filesystem::path out;            // result directory
+  std::vector<std::string> overrides;   // AGENT.PARAM=VALUE
+  bool overwrite = false;
+  bool progress = true;
+  std::filesystem::path data_dir;       // empty = default
+};
+
+// Checks and prepares the input: NaN/Inf (error with the position) and a rate other than
+// 48 kHz (resampled, with a notice through `notice`).
+audio_io::AudioData load_input(const std::filesystem::path& path, const std::function<void(const std::string&)>& notice);
+
+// Runs and returns the manifest (also written as DIR/manifest.json). Throws on bad input.
+nlohmann::json run_offline(const OfflineRunRequest& request);
+
+// Hex SHA-256 of a file's bytes.
+std::string sha256_file(const std::filesystem::path& path);
+
+// Replaces `dest` by the completed directory `tmp` (refusing when dest exists unless overwrite).
+void commit_directory(const std::filesystem::path& tmp, const std::filesystem::path& dest, bool overwrite);
+// A fresh temporary directory beside `dest` (same filesystem, so the final rename is atomic).
+std::filesystem::path make_temp_dir_beside(const std::filesystem::path& dest);
+// Fails early when dest exists and may not be replaced.
+void check_destination(const std::filesystem::path& dest, bool overwrite);
+
+}  // namespace masa::cli

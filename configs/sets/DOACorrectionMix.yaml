@@ -1,0 +1,25 @@
+# DOACorrection with the mix variants: the beamformer also estimates the interference and
+# demucsmix enhances from both. As shipped by the reference, without freqselect.
+name: DOACorrectionMix
+description: DOACorrection with phasemix + demucsmix
+array: aira3
+agents:
+  - name: soundloc
+    params: {max_sources: 3}
+  - name: doaoptimizer
+    params: {eta: 0.3, wait_for_qual: 1.5, merge_doas: true, quality_type: stoi, opt_correction: true}
+  - name: beamformphasemix
+    params: {min_phase: 20.0, mag_mult: 0.1, mag_threshold: 0.0001, initial_doa: 15.0}
+  - name: demucsmix
+    params: {input_length: 0.512}
+  - name: onlinesqa
+    params: {hop: 1.5, window: 3.0, smooth_weight: 0.65, vad_threshold: 0.85, quality_type: stoi}
+audio:
+  - {from: input, to: soundloc.mics}
+  - {from: input, to: beamformphasemix.mics}
+topics:
+  /theta_est: {latency: 0.0, depth: 1000}
+  /theta: {latency: 0.0, depth: 1000}
+  /jackaudiostereo: {latency: 0.0, depth: 1000, channels: 2}
+  /jackaudio_filtered: {latency: 0.0, depth: 1000}
+  /STOI: {latency: 0.0, depth: 1000}

@@ -1,0 +1,1 @@
+masa_library(core SOURCES src/angles.cpp)

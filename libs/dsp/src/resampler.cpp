@@ -1,0 +1,88 @@
+#include "masa/dsp/resampler.hpp"
+
+#include <soxr.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace masa::dsp {
+
+StreamResampler::~StreamResampler() {
+  if (soxr_ != nullptr) soxr_delete(static_cast<soxr_t>(soxr_));
+}
+
+StreamResampler::StreamResampler(StreamResampler&& other) noexcept
+    : soxr_(std::exchange(other.soxr_, nullptr)),
+      params_(other.params_),
+      max_output_frames_(other.max_output_frames_) {}
+
+StreamResampler& StreamResampler::operator=(StreamResampler&& other) noexcept {
+  if (this != &other) {
+    if (soxr_ != nullptr) soxr_delete(static_cast<soxr_t>(soxr_));
+    soxr_ = std::exchange(other.soxr_, nullptr);
+    params_ = other.params_;
+    max_output_frames_ = other.max_output_frames_;
+  }
+  return *this;
+}
+
+void StreamResampler::configure(const ResamplerParams& params) {
+  if (params.input_rate <= 0 || params.output_rate <= 0 || params.channels <= 0) {
+    throw std::invalid_argument("resampler: rates and channels must be positive");
+  }
+  if (soxr_ != nullptr) soxr_delete(static_cast<soxr_t>(soxr_));
+  soxr_ = nullptr;
+  params_ = params;
+  soxr_error_t err = nullptr;
+  const soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT32_I, SOXR_FLOAT32_I);
+  const soxr_quality_spec_t q = soxr_quality_spec(SOXR_HQ, 0);
+  soxr_t s = soxr_create(params.input_rate, params.output_rate, static_cast<unsigned>(params.channels), &err, &io,
+                         &q, nullptr);
+  if (err != nullptr || s == nullptr) {
+    throw std::runtime_error(std::string("resampler: soxr_create failed: ") + (err ? err : "unknown"));
+  }
+  soxr_ = s;
+  const double ratio = params.output_rate / params.input_rate;
+  max_output_frames_ = static_cast<size_t>(std::ceil(static_cast<double>(params.max_input_frames) * ratio)) + 64;
+  // Prime soxr's internal buffers now so the first process() call does not allocate.
+  std::vector<float> zeros(params.max_input_frames * static_cast<size_t>(params.channels), 0.0f);
+  std::vector<float> sink(max_output_frames_ * static_cast<size_t>(params.channels));
+  size_t idone = 0, odone = 0;
+  soxr_process(s, zeros.data(), params.max_input_frames, &idone, sink.data(), max_output_frames_, &odone);
+  soxr_clear(s);
+}
+
+void StreamResampler::reset() {
+  if (soxr_ != nullptr) soxr_clear(static_cast<soxr_t>(soxr_));
+}
+
+size_t StreamResampler::process(std::span<const float> in, std::span<float> out) {
+  const size_t ch = static_cast<size_t>(params_.channels);
+  size_t idone = 0, odone = 0;
+  soxr_process(static_cast<soxr_t>(soxr_), in.data(), in.size() / ch, &idone, out.data(), out.size() / ch, &odone);
+  return odone;
+}
+
+double StreamResampler::delay_output_frames() const {
+  return soxr_ != nullptr ? soxr_delay(static_cast<soxr_t>(soxr_)) : 0.0;
+}
+
+std::vector<float> resample(std::span<const float> in, double input_rate, double output_rate) {
+  if (input_rate == output_rate) return {in.begin(), in.end()};
+  const size_t out_len = static_cast<size_t>(std::llround(static_cast<double>(in.size()) * output_rate / input_rate));
+  std::vector<float> out(out_len);
+  size_t odone = 0;
+  const soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT32_I, SOXR_FLOAT32_I);
+  const soxr_quality_spec_t q = soxr_quality_spec(SOXR_HQ, 0);
+  // soxr_oneshot removes the filter delay and flushes the tail itself.
+  soxr_error_t err =
+      soxr_oneshot(input_rate, output_rate, 1, in.data(), in.size(), nullptr, out.data(), out_len, &odone, &io, &q, nullptr);
+  if (err != nullptr) throw std::runtime_error(std::string("resample: ") + err);
+  out.resize(odone);
+  out.resize(out_len, 0.0f);
+  return out;
+}
+
+}  // namespace masa::dsp

@@ -1,0 +1,17 @@
+masa_library(runtime
+  SOURCES
+    src/agent.cpp
+    src/agent_catalog.cpp
+    src/array_config.cpp
+    src/bus.cpp
+    src/graph.cpp
+    src/messages.cpp
+    src/offline_executor.cpp
+    src/parameters.cpp
+    src/registry.cpp
+    src/run_recorder.cpp
+    src/set_config.cpp
+    src/topic_type.cpp
+  DEPS masa::core masa::array_geometry masa::dsp masa::audio_io nlohmann_json::nlohmann_json
+  PRIVATE_DEPS yaml-cpp)
+target_compile_definitions(masa_runtime PRIVATE MASA_SOURCE_DIR="${MASA_SOURCE_DIR}")

@@ -1,0 +1,139 @@
+#pragma once
+// Every message type of DESIGN §4, defined once. Field order and names follow the ROS 2 .msg
+// files (interfaces/); the DDS transport maps them from here. Arrays have a fixed capacity so
+// that a message is a plain value: publishing copies it and never allocates.
+//
+// visit_fields(msg, visitor) lists the fields in .msg order: visitor(name, field&). The JSON
+// recorder and the DDS mapping are written against it, not against each type.
+#include <cstdint>
+
+#include "masa/messages/fixed_vector.hpp"
+
+namespace masa::msg {
+
+inline constexpr int kSampleClockRate = 48000;  // the sample clock counts input samples at 48 kHz
+
+// builtin_interfaces/Time
+struct Time {
+  int32_t sec = 0;
+  uint32_t nanosec = 0;
+  friend bool operator==(const Time&, const Time&) = default;
+};
+
+// The sample clock as a ROS time: sample n is n/48000 s. Exact both ways (one sample is
+// 20833.3 ns, far above the rounding).
+Time sample_clock_to_time(int64_t sample);
+int64_t time_to_sample_clock(const Time& t);
+
+// std_msgs/Header: stamp = the input sample clock (DESIGN §2, decision D6).
+struct Header {
+  Time stamp;
+  FixedVector<char, 32> frame_id;
+  friend bool operator==(const Header&, const Header&) = default;
+};
+template <class V> void visit_fields(Header& m, V&& v) {
+  v("stamp", m.stamp);
+  v("frame_id", m.frame_id);
+}
+
+// std_msgs/Float32 (θ_corr on /theta; quality on /STOI, /SDR).
+struct Float32 {
+  static constexpr const char* kRosType = "std_msgs/msg/Float32";
+  float data = 0.0f;
+  friend bool operator==(const Float32&, const Float32&) = default;
+};
+template <class V> void visit_fields(Float32& m, V&& v) { v("data", m.data); }
+
+inline constexpr size_t kMaxDoas = 32;
+
+// soundloc/DOA: directions (degrees) and confidences of the current sources.
+struct DOA {
+  static constexpr const char* kRosType = "soundloc/msg/DOA";
+  FixedVector<float, kMaxDoas> doas;
+  FixedVector<float, kMaxDoas> confs;
+  uint16_t size = 0;
+  Header header;
+  friend bool operator==(const DOA&, const DOA&) = default;
+};
+template <class V> void visit_fields(DOA& m, V&& v) {
+  v("doas", m.doas);
+  v("confs", m.confs);
+  v("size", m.size);
+  v("header", m.header);
+}
+
+inline constexpr size_t kMaxFrequencies = 128;
+
+// soundloc/Frequencies: frequencies (Hz) soundloc must ignore.
+struct Frequencies {
+  static constexpr const char* kRosType = "soundloc/msg/Frequencies";
+  FixedVector<float, kMaxFrequencies> w;
+  uint16_t size = 0;
+  Header header;
+  friend bool operator==(const Frequencies&, const Frequencies&) = default;
+};
+template <class V> void visit_fields(Frequencies& m, V&& v) {
+  v("w", m.w);
+  v("size", m.size);
+  v("header", m.header);
+}
+
+inline constexpr size_t kMaxAudioSamples = 4096;  // 1024 stereo frames with room to spare
+
+// jack_msgs/JackAudio: 16 kHz audio, mono or interleaved [target, interference].
+struct JackAudio {
+  static constexpr const char* kRosType = "jack_msgs/msg/JackAudio";
+  FixedVector<float, kMaxAudioSamples> data;
+  uint16_t size = 0;
+  Header header;
+  friend bool operator==(const JackAudio&, const JackAudio&) = default;
+};
+template <class V> void visit_fields(JackAudio& m, V&& v) {
+  v("data", m.data);
+  v("size", m.size);
+  v("header", m.header);
+}
+
+// masa_msgs/Track and masa_msgs/Tracks (/masa/tracks): soundloc's tracks with persistent ids.
+struct Track {
+  uint32_t id = 0;
+  float azimuth = 0.0f;     // degrees
+  float confidence = 0.0f;  // cluster size
+  float age = 0.0f;         // seconds since the track was born
+  friend bool operator==(const Track&, const Track&) = default;
+};
+template <class V> void visit_fields(Track& m, V&& v) {
+  v("id", m.id);
+  v("azimuth", m.azimuth);
+  v("confidence", m.confidence);
+  v("age", m.age);
+}
+
+struct Tracks {
+  static constexpr const char* kRosType = "masa_msgs/msg/Tracks";
+  FixedVector<Track, kMaxDoas> tracks;
+  Header header;
+  friend bool operator==(const Tracks&, const Tracks&) = default;
+};
+template <class V> void visit_fields(Tracks& m, V&& v) {
+  v("tracks", m.tracks);
+  v("header", m.header);
+}
+
+inline constexpr size_t kMaxLevelChannels = 16;
+
+// masa_msgs/Levels (/masa/levels): RMS and peak per channel over the last interval, dBFS.
+struct Levels {
+  static constexpr const char* kRosType = "masa_msgs/msg/Levels";
+  FixedVector<float, kMaxLevelChannels> rms_db;
+  FixedVector<float, kMaxLevelChannels> peak_db;
+  Header header;
+  friend bool operator==(const Levels&, const Levels&) = default;
+};
+template <class V> void visit_fields(Levels& m, V&& v) {
+  v("rms_db", m.rms_db);
+  v("peak_db", m.peak_db);
+  v("header", m.header);
+}
+
+}  // namespace masa::msg
