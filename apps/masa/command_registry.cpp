@@ -4,6 +4,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "masa/audio_io/wav_file.hpp"
@@ -41,6 +42,12 @@ int run_cli(int argc, const char* const* argv) {
     const int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitUsage;
   }
+  // Diagnostics go to stderr so stdout stays clean for data (--json, --markdown).
+  static const auto logger = [] {
+    auto l = spdlog::stderr_color_mt("masa");
+    spdlog::set_default_logger(l);
+    return l;
+  }();
   spdlog::set_pattern("%^%l%$: %v");
   spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info);
   for (auto& [sub, run] : handlers) {

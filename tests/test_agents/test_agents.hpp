@@ -41,6 +41,11 @@ class Sink16k : public rt::Agent {
 class LoopA : public rt::Agent {
  public:
   void declare(rt::Declaration& d) override;
+  // Reserves the recordings so the real-time allocation test sees only the runtime's own.
+  void configure(const rt::ConfigureContext&) override {
+    published.reserve(1 << 16);
+    received_at.reserve(1 << 16);
+  }
   void process(const rt::Block&) override;
   rt::Publisher<msg::Float32>* pub = nullptr;
   double gain = 0.5, offset = 1.0;

@@ -2,7 +2,9 @@
 
 #include <soxr.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -16,7 +18,9 @@ StreamResampler::~StreamResampler() {
 StreamResampler::StreamResampler(StreamResampler&& other) noexcept
     : soxr_(std::exchange(other.soxr_, nullptr)),
       params_(other.params_),
-      max_output_frames_(other.max_output_frames_) {}
+      max_output_frames_(other.max_output_frames_),
+      input_total_(other.input_total_),
+      output_total_(other.output_total_) {}
 
 StreamResampler& StreamResampler::operator=(StreamResampler&& other) noexcept {
   if (this != &other) {
@@ -24,6 +28,8 @@ StreamResampler& StreamResampler::operator=(StreamResampler&& other) noexcept {
     soxr_ = std::exchange(other.soxr_, nullptr);
     params_ = other.params_;
     max_output_frames_ = other.max_output_frames_;
+    input_total_ = other.input_total_;
+    output_total_ = other.output_total_;
   }
   return *this;
 }
@@ -52,16 +58,26 @@ void StreamResampler::configure(const ResamplerParams& params) {
   size_t idone = 0, odone = 0;
   soxr_process(s, zeros.data(), params.max_input_frames, &idone, sink.data(), max_output_frames_, &odone);
   soxr_clear(s);
+  input_total_ = 0;
+  output_total_ = 0;
 }
 
 void StreamResampler::reset() {
   if (soxr_ != nullptr) soxr_clear(static_cast<soxr_t>(soxr_));
+  input_total_ = 0;
+  output_total_ = 0;
 }
 
 size_t StreamResampler::process(std::span<const float> in, std::span<float> out) {
   const size_t ch = static_cast<size_t>(params_.channels);
+  // soxr emits in bursts (0, 490, 0, 489 … frames per 1024 in at 48→16 kHz) and keeps what
+  // does not fit. Asking for no more than the running quota smooths delivery to 341/342.
+  input_total_ += in.size() / ch;
+  const auto quota = static_cast<int64_t>(static_cast<double>(input_total_) * params_.output_rate / params_.input_rate);
+  const size_t want = static_cast<size_t>(std::max<int64_t>(0, quota - output_total_));
   size_t idone = 0, odone = 0;
-  soxr_process(static_cast<soxr_t>(soxr_), in.data(), in.size() / ch, &idone, out.data(), out.size() / ch, &odone);
+  soxr_process(static_cast<soxr_t>(soxr_), in.data(), in.size() / ch, &idone, out.data(), std::min(want, out.size() / ch), &odone);
+  output_total_ += static_cast<int64_t>(odone);
   return odone;
 }
 

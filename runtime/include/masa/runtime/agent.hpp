@@ -59,9 +59,14 @@ class AudioBuffer {
 
   void allocate(int channels);  // host side, before configure
   void set_frames(int n) { frames_ = n < 0 ? 0 : (n > max_frames_ ? max_frames_ : n); }
-  std::span<float> channel(int c) { return {data_.data() + static_cast<size_t>(c) * max_frames_, static_cast<size_t>(max_frames_)}; }
+  // The valid frames of channel c.
   std::span<const float> channel(int c) const {
     return {data_.data() + static_cast<size_t>(c) * max_frames_, static_cast<size_t>(frames_)};
+  }
+  // All max_frames() of channel c, for whoever fills the buffer (the host for inputs, the agent
+  // for outputs), before set_frames().
+  std::span<float> writable(int c) {
+    return {data_.data() + static_cast<size_t>(c) * max_frames_, static_cast<size_t>(max_frames_)};
   }
 
  protected:
@@ -91,6 +96,8 @@ class AudioInput : public AudioBuffer {
 class AudioOutput : public AudioBuffer {
  public:
   AudioOutput(std::string name, AudioPortSpec spec) : AudioBuffer(std::move(name), std::move(spec)) {}
+  using AudioBuffer::channel;
+  std::span<float> channel(int c) { return writable(c); }
 };
 
 // What a subscriber learns besides the message itself.

@@ -1,6 +1,7 @@
 #pragma once
 // Sample-rate conversion through libsoxr (high quality, linear phase).
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -37,6 +38,8 @@ class StreamResampler {
   void* soxr_ = nullptr;  // soxr_t
   ResamplerParams params_;
   size_t max_output_frames_ = 0;
+  int64_t input_total_ = 0;
+  int64_t output_total_ = 0;
 };
 
 // Whole-signal conversion of one channel, with the filter delay removed and the length
