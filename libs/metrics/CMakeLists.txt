@@ -1,0 +1,6 @@
+# Evaluation metrics (pure): STOI/ESTOI (as pystoi 0.4), BSS-eval v3 SDR, SI-SDR, DOA error.
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+masa_library(metrics
+  SOURCES src/octave_resample.cpp src/stoi.cpp src/bss_eval.cpp src/si_sdr.cpp src/doa_error.cpp src/fft_plan.cpp
+  DEPS masa::core
+  PRIVATE_DEPS PkgConfig::FFTW3 Eigen3::Eigen)
