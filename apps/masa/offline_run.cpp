@@ -203,10 +203,11 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   exec.start(ctx);
 
   const double seconds = static_cast<double>(input.frames()) / rt::kSampleRate;
-  const bool show = req.progress && seconds > 5.0;
+  // Progress every 10%, once a run has taken more than two seconds.
   int last_pct = -1;
   exec.run(channels, [&](double f) {
     const int pct = static_cast<int>(f * 100);
+    const bool show = req.progress && std::chrono::steady_clock::now() - wall0 > std::chrono::seconds(2);
     if (show && pct / 10 != last_pct / 10) {
       std::fprintf(stderr, "  %s: %3d%% of %.1f s\n", set.name.c_str(), pct, seconds);
       last_pct = pct;

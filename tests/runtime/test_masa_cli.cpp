@@ -1,1 +1,207 @@
+// `masa run` end to end through the real binary: outputs, manifest, and every bad input of the
+// spine issue — each with its message, a non-zero exit, and nothing half-written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+#include "masa/audio_io/wav_file.hpp"
+
+namespace fs = std::filesystem;
+using masa::audio_io::AudioData;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;  // stdout and stderr together
+};
+
+Result masa_cmd(const std::string& args) {
+  const std::string cmd = std::string(MASA_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+class MasaRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("masa_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path wav(const std::string& name, int rate, int channels, double seconds, float value = 0.1f) {
+    AudioData a;
+    a.sample_rate = rate;
+    a.channels = channels;
+    a.samples.resize(static_cast<size_t>(rate * seconds) * static_cast<size_t>(channels));
+    for (size_t i = 0; i < a.samples.size(); ++i) a.samples[i] = value * std::sin(0.01f * static_cast<float>(i));
+    masa::audio_io::write_wav(dir_ / name, a);
+    return dir_ / name;
+  }
+
+  // After a failure: no result directory and no temporary leftovers beside it.
+  void expect_nothing_written() {
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      EXPECT_EQ(e.path().filename().string().find(".out.partial"), std::string::npos) << e.path();
+    }
+  }
+
+  std::string run_args(const fs::path& input, const std::string& extra = "", const std::string& set = "Levels") {
+    return "run " + set + " --input " + input.string() + " --out " + (dir_ / "out").string() + " " + extra;
+  }
+
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(MasaRun, WritesAudioTopicsAndManifest) {
+  const auto in = wav("mix.wav", 48000, 3, 2.0);
+  const Result r = masa_cmd(run_args(in, "--set level_meter.interval=0.25"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "out/audio") );
+  std::ifstream lines(dir_ / "out/topics/masa_levels.jsonl");
+  int n = 0;
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["msg"]["rms_db"].size(), 3u);
+    ++n;
+  }
+  EXPECT_EQ(n, 7);  // 0.25, 0.5 … 1.75 s fall inside 2 s (the block that starts at 2.0 s never runs)
+  const auto m = nlohmann::json::parse(std::ifstream(dir_ / "out/manifest.json"));
+  EXPECT_EQ(m["set"]["name"], "Levels");
+  EXPECT_EQ(m["set"]["agents"][0]["params"]["interval"], "0.25");
+  EXPECT_EQ(m["input"]["channels"], 3);
+  EXPECT_EQ(m["input"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(m["statistics"]["level_meter"]["process_calls"], 94);  // ⌈96000 / 1024⌉
+  EXPECT_GT(m["real_time_factor"].get<double>(), 0.0);
+  EXPECT_FALSE(m["git_hash"].get<std::string>().empty());
+}
+
+TEST_F(MasaRun, MissingInput) {
+  const Result r = masa_cmd(run_args(dir_ / "nope.wav"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("nope.wav: no such file"), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, UnreadableInput) {
+  std::ofstream(dir_ / "text.wav") << "this is not audio";
+  const Result r = masa_cmd(run_args(dir_ / "text.wav"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("text.wav: cannot read as audio"), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, EmptyInput) {
+  masa::audio_io::WavWriter(dir_ / "empty.wav", 48000, 3).close();
+  const Result r = masa_cmd(run_args(dir_ / "empty.wav"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("empty.wav: contains no audio frames"), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, WrongChannelCountForTheArray) {
+  std::ofstream(dir_ / "three.yaml") << "name: ThreeMics\narray: aira3\nagents: [level_meter]\naudio: [{from: input, to: level_meter.in}]\n";
+  const Result r = masa_cmd(run_args(wav("stereo.wav", 48000, 2, 1.0), "", (dir_ / "three.yaml").string()));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("the input has 2 channels but array 'aira3' has 3 mics"), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, OtherSampleRateIsResampledWithANotice) {
+  const Result r = masa_cmd(run_args(wav("cd.wav", 44100, 3, 1.0)));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("cd.wav: sample rate 44100 Hz, resampling to 48000 Hz"), std::string::npos) << r.output;
+  const auto m = nlohmann::json::parse(std::ifstream(dir_ / "out/manifest.json"));
+  EXPECT_EQ(m["input"]["frames"], 48000);
+}
+
+TEST_F(MasaRun, NonFiniteSampleIsReportedWithItsPosition) {
+  AudioData a;
+  a.sample_rate = 48000;
+  a.channels = 3;
+  a.samples.assign(48000 * 3, 0.0f);
+  a.samples[24000 * 3 + 2] = std::numeric_limits<float>::quiet_NaN();
+  masa::audio_io::write_wav(dir_ / "nan.wav", a);
+  const Result r = masa_cmd(run_args(dir_ / "nan.wav"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("nan.wav: sample 24000 (t = 0.500000 s) of channel 2 is NaN"), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, UnknownSet) {
+  const Result r = masa_cmd(run_args(wav("mix.wav", 48000, 3, 1.0), "", "NoSuchSet"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("unknown set 'NoSuchSet'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("known sets: "), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, UnknownAgent) {
+  std::ofstream(dir_ / "bad.yaml") << "agents: [{name: x, type: nosuchagent}]\n";
+  const Result r = masa_cmd(run_args(wav("mix.wav", 48000, 3, 1.0), "", (dir_ / "bad.yaml").string()));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("unknown agent type 'nosuchagent'; known agents: "), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, UnknownParameter) {
+  const Result r = masa_cmd(run_args(wav("mix.wav", 48000, 3, 1.0), "--set level_meter.speed=3"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("agent 'level_meter' (level_meter) has no parameter 'speed'; its parameters: interval"), std::string::npos)
+      << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, OutOfRangeParameter) {
+  const Result r = masa_cmd(run_args(wav("mix.wav", 48000, 3, 1.0), "--set level_meter.interval=0"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("level_meter.interval: expected a number in [0.01, 60] (s), got '0'"), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+TEST_F(MasaRun, ExistingResultIsKeptUnlessOverwrite) {
+  const auto in = wav("mix.wav", 48000, 3, 1.0);
+  fs::create_directories(dir_ / "out");
+  std::ofstream(dir_ / "out/keep.txt") << "earlier result";
+  Result r = masa_cmd(run_args(in));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("already exists; choose another --out or pass --overwrite"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "out/keep.txt"));
+  r = masa_cmd(run_args(in, "--overwrite"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out/keep.txt"));
+  EXPECT_TRUE(fs::exists(dir_ / "out/manifest.json"));
+}
+
+TEST_F(MasaRun, UsageErrorsExitWithTwo) {
+  EXPECT_EQ(masa_cmd("run Levels").code, 2);
+  EXPECT_EQ(masa_cmd("nosuchcommand").code, 2);
+  EXPECT_EQ(masa_cmd("run --help").code, 0);
+}
+
+TEST(MasaAgents, DocsAreGeneratedFromTheDeclarations) {
+  const Result r = masa_cmd("agents --markdown");
+  ASSERT_EQ(r.code, 0);
+  std::ifstream in(fs::path(MASA_SOURCE_DIR) / "docs/agents.md");
+  std::stringstream doc;
+  doc << in.rdbuf();
+  EXPECT_EQ(doc.str(), r.output) << "docs/agents.md is stale: run `build/apps/masa/masa agents --markdown > docs/agents.md`";
+}
