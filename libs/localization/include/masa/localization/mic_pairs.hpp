@@ -1,0 +1,44 @@
+#pragma once
+// Microphone pairs from an array's geometry, and a pair's delay turned into the two azimuths
+// that produce it (the front/back ambiguity about the pair's baseline).
+//
+// Far field, elevation 0 (DESIGN §2): the delay of mic a behind mic b is
+//   tau_ab = t_a - t_b = d * cos(theta - psi) / c,
+// where psi is the azimuth of the vector from a to b in the xy plane and d its length. So a
+// pair measures cos(theta - psi), and theta = psi ± acos(...): two candidates, derived from the
+// geometry for any array (for aira3 this reproduces the reference's ±120° pair rotations).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "masa/array_geometry/array_geometry.hpp"
+
+namespace masa::localization {
+
+struct MicPair {
+  int a = 0, b = 0;           // channel indices; the pair's lag is t_a - t_b
+  double baseline_deg = 0.0;  // psi: azimuth of the vector from mic a to mic b (xy plane)
+  double distance_m = 0.0;    // length of that vector in the xy plane
+  double max_lag = 0.0;       // distance_m * fs / c: the largest physical lag, samples
+};
+
+// Pairs shorter than this in the xy plane (e.g. one mic above another) cannot see azimuth.
+inline constexpr double kMinPairBaselineM = 0.01;
+
+// Every pair a < b with a usable horizontal baseline.
+std::vector<MicPair> geometry_to_pairs(const ArrayGeometry& array, double sample_rate);
+
+// Why the array cannot localize in azimuth (fewer than 3 mics, coincident mics, collinear
+// mics, no horizontal baseline), or nothing when it can.
+std::optional<std::string> check_array_for_azimuth(const ArrayGeometry& array);
+
+// Lag (samples, a behind b) expected for a source at azimuth_deg.
+double azimuth_to_lag(const MicPair& pair, double azimuth_deg, double sample_rate, double speed_of_sound);
+
+// cos(theta - psi) measured by a lag, clamped to [-1, 1].
+double lag_to_cosine(const MicPair& pair, double lag);
+
+// The two azimuths (degrees, (-180, 180]) that a lag implies: psi + acos(.), psi - acos(.).
+void lag_to_azimuths(const MicPair& pair, double lag, double out_deg[2]);
+
+}  // namespace masa::localization

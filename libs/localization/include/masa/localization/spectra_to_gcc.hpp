@@ -1,0 +1,100 @@
+#pragma once
+// GCC-PHAT per mic pair, band-limited, with a frequency mask and a sub-sample lag per pair.
+//
+// Frame: by default the last two blocks (L = 2N samples, the current one and the one before)
+// under a Hann window. The reference instead zero-pads one block to L under a rectangular
+// window (window = Rectangular here): its leakage (-13 dB sidelobes, falling 6 dB/octave)
+// spreads a strong tone over the whole band, so notching ±2 bins around the tone's frequency
+// cannot remove it. Hann over 2N keeps the main lobe at ±2 bins and drops the sidelobes to
+// -31 dB, falling 18 dB/octave. Only bins inside [freq_min, freq_max] that the mask keeps enter the
+// cross-spectrum; each kept bin is whitened (PHAT: G / |G|). The inverse transform is a linear
+// cross-correlation; its peak is searched over the physical lags |lag| <= d·fs/c of the pair
+// (symmetric), then refined by a parabola through the peak and its two neighbours.
+//
+// The peak height is normalised by the number of bins that entered: 1 means every bin agrees
+// on the lag, whatever the band or the mask (so masking does not lower the reachable peak).
+#include <complex>
+#include <span>
+#include <vector>
+
+#include "masa/localization/mic_pairs.hpp"
+
+namespace masa::localization {
+
+enum class AnalysisWindow { HannTwoBlocks, Rectangular };
+
+struct GccParams {
+  int block_frames = 1024;     // N; the FFT length is 2N
+  AnalysisWindow window = AnalysisWindow::HannTwoBlocks;
+  double sample_rate = 48000.0;
+  double freq_min = 1000.0;    // Hz, analysis band
+  double freq_max = 4000.0;
+};
+
+struct PairLag {
+  double lag = 0.0;   // samples, t_a - t_b (mic a hears it later by this much)
+  double peak = 0.0;  // normalised GCC-PHAT peak, [-1, 1]
+};
+
+class GccPhat {
+ public:
+  GccPhat() = default;
+  ~GccPhat();
+  GccPhat(const GccPhat&) = delete;
+  GccPhat& operator=(const GccPhat&) = delete;
+
+  // Allocates buffers and FFT plans. Throws std::invalid_argument on bad parameters.
+  void configure(const GccParams& params, int channels, std::vector<MicPair> pairs);
+
+  // Rebuilds the mask: every bin within ±range_bins·fs/L of a listed frequency is ignored.
+  // Entries that are NaN, negative or above Nyquist are skipped; returns how many were.
+  // Allocation-free.
+  int set_mask(std::span<const float> frequencies_hz, int range_bins);
+  void clear_mask();
+  // Forgets the previous block (the start of a stream).
+  void reset();
+
+  // Spectra of one block (channels[c] holds `frames` <= N samples) and band energy, masked.
+  // Allocation-free.
+  void analyse_spectra(std::span<const float* const> channels, int frames);
+  // Cross-correlation and lag of every pair from the spectra of analyse_spectra().
+  void spectra_to_lags();
+
+  // Mean power per sample, over channels, of the masked analysis band of the last block.
+  double band_power() const { return band_power_; }
+  std::span<const PairLag> lags() const { return lags_; }
+  std::span<const MicPair> pairs() const { return pairs_; }
+  int fft_size() const { return fft_size_; }
+  int band_first_bin() const { return kmin_; }
+  int band_last_bin() const { return kmax_; }
+  int active_bins() const { return active_count_; }  // band bins the mask keeps
+  double bin_hz() const { return params_.sample_rate / fft_size_; }
+  // The normalised cross-correlation of pair p at integer lag (for tests and plots).
+  double correlation(int p, int lag) const;
+
+ private:
+  void release();
+
+  GccParams params_;
+  int channels_ = 0;
+  int fft_size_ = 0;
+  int kmin_ = 0, kmax_ = 0;  // band bins, inclusive
+  std::vector<MicPair> pairs_;
+  std::vector<PairLag> lags_;
+  std::vector<unsigned char> active_;                  // per band bin
+  int active_count_ = 0;
+  std::vector<std::vector<std::complex<float>>> band_;  // per channel, per band bin
+  std::vector<std::vector<float>> corr_;               // per pair, L values
+  std::vector<std::vector<float>> previous_;           // per channel, the last block (N)
+  std::vector<float> window_;                          // L
+  std::vector<double> corr_scale_;                     // per pair: 1 / (2 · bins used)
+  float* time_ = nullptr;       // L real samples (FFTW-aligned)
+  void* spectrum_ = nullptr;    // L/2+1 complex (fftwf_complex)
+  void* cross_ = nullptr;       // L/2+1 complex
+  float* xcorr_ = nullptr;      // L real
+  void* forward_ = nullptr;     // fftwf_plan
+  void* inverse_ = nullptr;
+  double band_power_ = 0.0;
+};
+
+}  // namespace masa::localization
