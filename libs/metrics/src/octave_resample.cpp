@@ -1,6 +1,5 @@
 #include "masa/metrics/octave_resample.hpp"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -56,48 +55,60 @@ std::vector<double> octave_resample_filter(int p, int q) {
   return h;
 }
 
-std::vector<double> octave_resample(std::span<const double> x, int p, int q) {
+namespace {
+
+// The hot loop: 300 000 dot products of ~117 taps for 30 s at 16 kHz. Cloned for AVX2/FMA
+// (picked at load time) because the default x86-64 target only has 2-wide SSE2.
+__attribute__((target_clones("arch=haswell", "default"))) double branch_dot(const double* h, const double* x, int taps) {
+  double acc = 0.0;
+#pragma omp simd reduction(+ : acc)
+  for (int k = 0; k < taps; ++k) acc += h[k] * x[k];
+  return acc;
+}
+
+// y[m] = sum_j x[j] * p h[m q + L - j p]: each output is one contiguous dot product of a
+// reversed polyphase branch with the input. The input is copied (as double, zero outside the
+// signal) block by block into a small buffer, so no signal-sized temporary is touched.
+template <class T>
+std::vector<double> resample_impl(std::span<const T> x, int p, int q) {
   if (p < 1 || q < 1) throw std::invalid_argument("octave_resample: p and q must be >= 1");
   const int g = std::gcd(p, q);
   p /= g;
   q /= g;
-  const size_t n = x.size();
+  const long long n = static_cast<long long>(x.size());
   if (p == 1 && q == 1) return {x.begin(), x.end()};
   const std::vector<double> h = octave_resample_filter(p, q);
   const int len = static_cast<int>(h.size());
   const int half = (len - 1) / 2;
-  // Phase r of the zero-stuffed input uses taps p*h[r + p k]; stored reversed so that every
-  // output is one contiguous dot product with the (zero-padded) input.
-  const int taps = (len + p - 1) / p;  // longest phase
-  std::vector<double> phase(static_cast<size_t>(p) * static_cast<size_t>(taps), 0.0);
+  const int taps = (len + p - 1) / p;  // longest branch; shorter ones are zero-led
+  std::vector<double> branch(static_cast<size_t>(p) * static_cast<size_t>(taps), 0.0);
   for (int r = 0; r < p; ++r)
     for (int k = 0; r + p * k < len; ++k)
-      phase[static_cast<size_t>(r * taps + (taps - 1 - k))] = p * h[static_cast<size_t>(r + p * k)];
-  // x padded with `taps` zeros each side: xp[j + taps] = x[j].
-  std::vector<double> xp(n + 2 * static_cast<size_t>(taps), 0.0);
-  std::copy(x.begin(), x.end(), xp.begin() + taps);
-  const size_t out_len = (n * static_cast<size_t>(p) + static_cast<size_t>(q) - 1) / static_cast<size_t>(q);
-  std::vector<double> y(out_len);
-  for (size_t m = 0; m < out_len; ++m) {
-    const long long i = static_cast<long long>(m) * q + half;  // index into the full convolution
-    const long long j0 = i / p;                                 // newest input sample used
-    const int r = static_cast<int>(i % p);
-    // Inputs j0 - taps + 1 … j0 (some may be padding or beyond the signal: zero there).
-    long long first = j0 - taps + 1 + taps;  // in xp
-    const Eigen::Map<const Eigen::VectorXd> hv(phase.data() + static_cast<size_t>(r * taps), taps);
-    if (first + taps <= static_cast<long long>(xp.size())) {
-      const Eigen::Map<const Eigen::VectorXd> xv(xp.data() + first, taps);
-      y[m] = hv.dot(xv);
-    } else {
-      double acc = 0.0;
-      for (int k = 0; k < taps; ++k) {
-        const long long idx = first + k;
-        if (idx < static_cast<long long>(xp.size())) acc += phase[static_cast<size_t>(r * taps + k)] * xp[static_cast<size_t>(idx)];
-      }
-      y[m] = acc;
+      branch[static_cast<size_t>(r * taps + (taps - 1 - k))] = p * h[static_cast<size_t>(r + p * k)];
+  const size_t out_len = (static_cast<size_t>(n) * static_cast<size_t>(p) + static_cast<size_t>(q) - 1) / static_cast<size_t>(q);
+  std::vector<double> y;
+  y.reserve(out_len);
+  constexpr size_t kBlock = 2048;  // outputs per block
+  std::vector<double> buf;
+  for (size_t m0 = 0; m0 < out_len; m0 += kBlock) {
+    const size_t m1 = std::min(out_len, m0 + kBlock);
+    const long long first0 = (static_cast<long long>(m0) * q + half) / p - taps + 1;
+    const long long last = (static_cast<long long>(m1 - 1) * q + half) / p;
+    buf.resize(static_cast<size_t>(last - first0 + 1));
+    for (long long j = first0; j <= last; ++j)
+      buf[static_cast<size_t>(j - first0)] = (j >= 0 && j < n) ? static_cast<double>(x[static_cast<size_t>(j)]) : 0.0;
+    for (size_t m = m0; m < m1; ++m) {
+      const long long i = static_cast<long long>(m) * q + half;  // index into the full convolution
+      const long long first = i / p - taps + 1;                   // oldest input sample used
+      y.push_back(branch_dot(branch.data() + static_cast<size_t>((i % p) * taps), buf.data() + (first - first0), taps));
     }
   }
   return y;
 }
+
+}  // namespace
+
+std::vector<double> octave_resample(std::span<const double> x, int p, int q) { return resample_impl(x, p, q); }
+std::vector<double> octave_resample(std::span<const float> x, int p, int q) { return resample_impl(x, p, q); }
 
 }  // namespace masa::metrics

@@ -70,9 +70,8 @@ int frame_count(size_t len) {
   return static_cast<int>((len - kFrame + kHop - 1) / kHop);
 }
 
-// Drops the frames whose clean energy is more than 40 dB below the loudest and rebuilds both
-// signals by overlap-adding the kept windowed frames.
-void remove_silent_frames(std::vector<double>& x, std::vector<double>& y) {
+// Frames (by index) whose clean energy is within 40 dB of the loudest one.
+std::vector<int> loud_frames(const std::vector<double>& x) {
   const auto& w = window();
   const int frames = frame_count(x.size());
   std::vector<double> energy(static_cast<size_t>(frames));
@@ -86,36 +85,36 @@ void remove_silent_frames(std::vector<double>& x, std::vector<double>& y) {
     energy[static_cast<size_t>(f)] = 20.0 * std::log10(std::sqrt(e) + kEps);
   }
   std::vector<int> kept;
-  if (frames > 0) {
-    const double top = *std::max_element(energy.begin(), energy.end());
-    for (int f = 0; f < frames; ++f)
-      if (top - kDynRangeDb - energy[static_cast<size_t>(f)] < 0) kept.push_back(f);
-  }
-  const size_t k = kept.size();
-  const size_t out_len = k == 0 ? 0 : (k - 1) * kHop + kFrame;
-  std::vector<double> xs(out_len, 0.0), ys(out_len, 0.0);
-  for (size_t i = 0; i < k; ++i) {
-    const size_t src = static_cast<size_t>(kept[i]) * kHop;
-    const size_t dst = i * kHop;
-    for (int n = 0; n < kFrame; ++n) {
-      xs[dst + static_cast<size_t>(n)] += w[static_cast<size_t>(n)] * x[src + static_cast<size_t>(n)];
-      ys[dst + static_cast<size_t>(n)] += w[static_cast<size_t>(n)] * y[src + static_cast<size_t>(n)];
-    }
-  }
-  x.swap(xs);
-  y.swap(ys);
+  if (frames == 0) return kept;
+  const double top = *std::max_element(energy.begin(), energy.end());
+  for (int f = 0; f < frames; ++f)
+    if (top - kDynRangeDb - energy[static_cast<size_t>(f)] < 0) kept.push_back(f);
+  return kept;
 }
 
-// One-third-octave TF units, band-major: tob[band * frames + frame].
-std::vector<double> third_octave_units(const std::vector<double>& x, int frames, detail::RealFft& fft) {
+// One-third-octave TF units of the signal rebuilt from the kept windowed frames by overlap-add
+// at hop 128 (pystoi's silence removal), band-major: tob[band * frames + frame]. The rebuilt
+// signal is never stored: STFT frame f covers kept frames f and f+1 (and the tail of f-1…),
+// so each of its samples is summed from the two kept frames that overlap it.
+std::vector<double> third_octave_units(const std::vector<double>& x, const std::vector<int>& kept, int frames,
+                                       detail::RealFft& fft) {
   const auto& w = window();
   const auto& b = bands();
+  const int k = static_cast<int>(kept.size());
   std::vector<double> tob(static_cast<size_t>(kBands) * static_cast<size_t>(frames));
-  std::vector<double> power(kBins);
+  std::array<double, kBins> power{};
   for (int f = 0; f < frames; ++f) {
     double* t = fft.time();
-    const double* p = x.data() + static_cast<size_t>(f) * kHop;
-    for (int n = 0; n < kFrame; ++n) t[n] = w[static_cast<size_t>(n)] * p[n];
+    for (int n = 0; n < kFrame; ++n) {
+      const int i = f + n / kHop;  // kept frame whose first half holds this sample
+      const int off = n % kHop;
+      double v = 0.0;
+      if (i < k) v += w[static_cast<size_t>(off)] * x[static_cast<size_t>(kept[static_cast<size_t>(i)]) * kHop + static_cast<size_t>(off)];
+      if (i >= 1)
+        v += w[static_cast<size_t>(off + kHop)] *
+             x[static_cast<size_t>(kept[static_cast<size_t>(i - 1)]) * kHop + static_cast<size_t>(off + kHop)];
+      t[n] = w[static_cast<size_t>(n)] * v;
+    }
     std::fill(t + kFrame, t + kFft, 0.0);
     fft.forward();
     const auto* X = fft.freq();
@@ -215,29 +214,36 @@ double estoi_segments(const std::vector<double>& X, const std::vector<double>& Y
   return total / segments;
 }
 
-StoiResult compute(std::vector<double> x, std::vector<double> y, int fs, bool extended) {
-  if (x.size() != y.size())
-    throw MetricError("STOI: the signals differ in length (" + std::to_string(x.size()) + " and " + std::to_string(y.size()) +
+template <class T>
+StoiResult compute(std::span<const T> cx, std::span<const T> cy, int fs, bool extended) {
+  if (cx.size() != cy.size())
+    throw MetricError("STOI: the signals differ in length (" + std::to_string(cx.size()) + " and " + std::to_string(cy.size()) +
                       " samples)");
   if (fs <= 0) throw MetricError("STOI: sample rate must be positive, got " + std::to_string(fs));
-  for (size_t i = 0; i < x.size(); ++i)
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) throw MetricError("STOI: sample " + std::to_string(i) + " is not finite");
+  for (size_t i = 0; i < cx.size(); ++i)
+    if (!std::isfinite(static_cast<double>(cx[i])) || !std::isfinite(static_cast<double>(cy[i])))
+      throw MetricError("STOI: sample " + std::to_string(i) + " is not finite");
+  std::vector<double> x, y;
   if (fs != kRate) {
     const int g = std::gcd(kRate, fs);
-    x = octave_resample(x, kRate / g, fs / g);
-    y = octave_resample(y, kRate / g, fs / g);
+    x = octave_resample(cx, kRate / g, fs / g);
+    y = octave_resample(cy, kRate / g, fs / g);
+  } else {
+    x.assign(cx.begin(), cx.end());
+    y.assign(cy.begin(), cy.end());
   }
-  remove_silent_frames(x, y);
+  const std::vector<int> kept = loud_frames(x);
   StoiResult r;
-  r.frames = frame_count(x.size());
+  // The rebuilt signals are (K-1)*128 + 256 long, which gives K-1 STFT frames.
+  r.frames = kept.size() >= 2 ? static_cast<int>(kept.size()) - 1 : 0;
   if (r.frames < kSegment) {
     r.value = 1e-5;
     r.too_short = true;
     return r;
   }
   detail::RealFft fft(kFft);
-  const std::vector<double> X = third_octave_units(x, r.frames, fft);
-  const std::vector<double> Y = third_octave_units(y, r.frames, fft);
+  const std::vector<double> X = third_octave_units(x, kept, r.frames, fft);
+  const std::vector<double> Y = third_octave_units(y, kept, r.frames, fft);
   r.segments = r.frames - kSegment + 1;
   r.value = extended ? estoi_segments(X, Y, r.frames) : stoi_segments(X, Y, r.frames);
   return r;
@@ -246,13 +252,11 @@ StoiResult compute(std::vector<double> x, std::vector<double> y, int fs, bool ex
 }  // namespace
 
 StoiResult stoi_detail(std::span<const float> clean, std::span<const float> processed, int sample_rate, bool extended) {
-  return compute(std::vector<double>(clean.begin(), clean.end()), std::vector<double>(processed.begin(), processed.end()), sample_rate,
-                 extended);
+  return compute(clean, processed, sample_rate, extended);
 }
 
 StoiResult stoi_detail(std::span<const double> clean, std::span<const double> processed, int sample_rate, bool extended) {
-  return compute(std::vector<double>(clean.begin(), clean.end()), std::vector<double>(processed.begin(), processed.end()), sample_rate,
-                 extended);
+  return compute(clean, processed, sample_rate, extended);
 }
 
 std::span<const BandBins> stoi_band_bins() { return {bands().data(), bands().size()}; }

@@ -15,5 +15,6 @@ std::vector<double> octave_resample_filter(int p, int q);
 // Resamples by p/q (reduced internally by their gcd): zero-stuff by p, convolve with p * h,
 // take sample m at m*q + L. Output length ceil(n * p / q). p, q >= 1.
 std::vector<double> octave_resample(std::span<const double> x, int p, int q);
+std::vector<double> octave_resample(std::span<const float> x, int p, int q);
 
 }  // namespace masa::metrics
