@@ -13,9 +13,9 @@ struct Fixture {
   ArrayGeometry g = test::aira3();
   GccPhat gcc;
   Fixture() { gcc.configure({}, 3, geometry_to_pairs(g, 48000.0)); }
-  // The frame is the block before `start` and the block at `start`.
+  // The frame is the block at `start` and the three before it.
   void run(const std::vector<std::vector<float>>& x, size_t start) {
-    for (size_t s : {start - 1024, start}) {
+    for (size_t s : {start - 3072, start - 2048, start - 1024, start}) {
       const float* ptrs[3] = {x[0].data() + s, x[1].data() + s, x[2].data() + s};
       gcc.analyse_spectra(ptrs, 1024);
     }
@@ -55,13 +55,13 @@ TEST(GccPhat, SearchIsSymmetricAndReachesBothEndFires) {
 
 TEST(GccPhat, BandAndMask) {
   Fixture f;
-  EXPECT_NEAR(f.gcc.bin_hz(), 23.4375, 1e-9);
+  EXPECT_NEAR(f.gcc.bin_hz(), 11.71875, 1e-9);
   EXPECT_GE(f.gcc.band_first_bin() * f.gcc.bin_hz(), 1000.0);
   EXPECT_LE(f.gcc.band_last_bin() * f.gcc.bin_hz(), 4000.0);
   const int all = f.gcc.active_bins();
   const float freqs[] = {2000.0f};
   EXPECT_EQ(f.gcc.set_mask(freqs, 2), 0);
-  EXPECT_EQ(f.gcc.active_bins(), all - 4);  // 2000 Hz ± 46.9 Hz: bins 84 … 87 (83.3 … 87.3)
+  EXPECT_EQ(f.gcc.active_bins(), all - 8);  // 2000 Hz ± 46.9 Hz: 11.7 Hz bins 167 … 174 (166.7 … 174.7)
   const float bad[] = {NAN, -3.0f, 30000.0f, INFINITY, 1500.0f};
   EXPECT_EQ(f.gcc.set_mask(bad, 2), 4);
   EXPECT_LT(f.gcc.active_bins(), all);
@@ -82,7 +82,9 @@ TEST(GccPhat, MaskingATonalInterfererRestoresTheSourceLag) {
   const auto& p = f.gcc.pairs()[1];
   f.run(x, 4096);
   const double horn_lag = azimuth_to_lag(p, -100.0, 48000.0, 343.0);
-  EXPECT_NEAR(f.gcc.lags()[1].lag, horn_lag, 0.6);  // the loud tones win
+  const int hl = static_cast<int>(std::lround(horn_lag));
+  const double horn_peak = std::max(f.gcc.correlation(1, hl), std::max(f.gcc.correlation(1, hl - 1), f.gcc.correlation(1, hl + 1)));
+  EXPECT_GT(horn_peak, 0.15);  // the tones' bins vote for the horn
   std::vector<float> freqs(horn.begin(), horn.end());
   f.gcc.set_mask(freqs, 2);
   f.run(x, 4096);

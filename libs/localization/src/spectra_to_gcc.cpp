@@ -35,7 +35,10 @@ void GccPhat::configure(const GccParams& params, int channels, std::vector<MicPa
   release();
   params_ = params;
   channels_ = channels;
-  fft_size_ = 2 * params.block_frames;
+  if (params.window == AnalysisWindow::Hann && (params.frame_blocks < 2 || params.frame_blocks > 16)) {
+    throw std::invalid_argument("frame_blocks must be in [2, 16]");
+  }
+  fft_size_ = params.window == AnalysisWindow::Hann ? params.frame_blocks * params.block_frames : 2 * params.block_frames;
   const double f0 = params.sample_rate / fft_size_;
   kmin_ = std::max(1, static_cast<int>(std::ceil(params.freq_min / f0 - 1e-9)));
   kmax_ = std::min(fft_size_ / 2 - 1, static_cast<int>(std::floor(params.freq_max / f0 + 1e-9)));
@@ -51,9 +54,9 @@ void GccPhat::configure(const GccParams& params, int channels, std::vector<MicPa
   band_.assign(static_cast<size_t>(channels), std::vector<std::complex<float>>(static_cast<size_t>(nb)));
   corr_.assign(pairs_.size(), std::vector<float>(static_cast<size_t>(fft_size_), 0.0f));
   corr_scale_.assign(pairs_.size(), 0.0);
-  previous_.assign(static_cast<size_t>(channels), std::vector<float>(static_cast<size_t>(params.block_frames), 0.0f));
+  previous_.assign(static_cast<size_t>(channels), std::vector<float>(static_cast<size_t>(fft_size_ - params.block_frames), 0.0f));
   window_.assign(static_cast<size_t>(fft_size_), 1.0f);
-  if (params.window == AnalysisWindow::HannTwoBlocks) {
+  if (params.window == AnalysisWindow::Hann) {
     for (int n = 0; n < fft_size_; ++n) {
       window_[static_cast<size_t>(n)] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * 3.14159265358979323846 * n / fft_size_));
     }
@@ -83,7 +86,7 @@ int GccPhat::set_mask(std::span<const float> frequencies_hz, int range_bins) {
   clear_mask();
   const double f0 = bin_hz();
   const double nyquist = params_.sample_rate / 2;
-  const double half = std::max(0, range_bins) * f0;
+  const double half = std::max(0, range_bins) * params_.sample_rate / (2.0 * params_.block_frames);
   int bad = 0;
   for (float f : frequencies_hz) {
     if (!std::isfinite(f) || f < 0.0f || f > nyquist) {
@@ -105,17 +108,17 @@ void GccPhat::analyse_spectra(std::span<const float* const> channels, int frames
   const int nb = kmax_ - kmin_ + 1;
   double energy = 0.0;
   const int nblk = params_.block_frames;
-  const bool two = params_.window == AnalysisWindow::HannTwoBlocks;
+  const bool hann = params_.window == AnalysisWindow::Hann;
+  const int keep = fft_size_ - nblk;  // earlier samples of the frame
   for (int c = 0; c < channels_; ++c) {
     const float* x = channels[static_cast<size_t>(c)];
-    if (two) {
+    if (hann) {
       auto& prev = previous_[static_cast<size_t>(c)];
-      for (int n = 0; n < nblk; ++n) time_[n] = prev[static_cast<size_t>(n)] * window_[static_cast<size_t>(n)];
-      for (int n = 0; n < nblk; ++n) {
-        const float v = n < frames ? x[n] : 0.0f;
-        time_[nblk + n] = v * window_[static_cast<size_t>(nblk + n)];
-        prev[static_cast<size_t>(n)] = v;
-      }
+      for (int n = 0; n < keep; ++n) time_[n] = prev[static_cast<size_t>(n)] * window_[static_cast<size_t>(n)];
+      for (int n = 0; n < nblk; ++n) time_[keep + n] = (n < frames ? x[n] : 0.0f) * window_[static_cast<size_t>(keep + n)];
+      // Slide: drop the oldest block, append this one.
+      std::copy(prev.begin() + nblk, prev.end(), prev.begin());
+      for (int n = 0; n < nblk; ++n) prev[static_cast<size_t>(keep - nblk + n)] = n < frames ? x[n] : 0.0f;
     } else {
       std::copy_n(x, frames, time_);
       std::fill(time_ + frames, time_ + fft_size_, 0.0f);
@@ -133,8 +136,8 @@ void GccPhat::analyse_spectra(std::span<const float* const> channels, int frames
     }
   }
   // Parseval: sum_n x^2 = (1/L) sum_k |X_k|^2, and a positive band appears twice in that sum.
-  // Hann over 2N has the energy of 0.75 N unwindowed samples.
-  const double n = two ? 0.75 * nblk : std::max(frames, 1);
+  // A Hann frame of L samples has the energy of 0.375 L unwindowed ones.
+  const double n = hann ? 0.375 * fft_size_ : std::max(frames, 1);
   band_power_ = channels_ > 0 ? energy * 2.0 / (static_cast<double>(fft_size_) * n * channels_) : 0.0;
 }
 

@@ -1,14 +1,14 @@
 #pragma once
 // GCC-PHAT per mic pair, band-limited, with a frequency mask and a sub-sample lag per pair.
 //
-// Frame: by default the last two blocks (L = 2N samples, the current one and the one before)
-// under a Hann window. The reference instead zero-pads one block to L under a rectangular
-// window (window = Rectangular here): its leakage (-13 dB sidelobes, falling 6 dB/octave)
-// spreads a strong tone over the whole band, so notching ±2 bins around the tone's frequency
-// cannot remove it. Hann over 2N keeps the main lobe at ±2 bins and drops the sidelobes to
-// -31 dB, falling 18 dB/octave. Only bins inside [freq_min, freq_max] that the mask keeps enter the
-// cross-spectrum; each kept bin is whitened (PHAT: G / |G|). The inverse transform is a linear
-// cross-correlation; its peak is searched over the physical lags |lag| <= d·fs/c of the pair
+// Frame: by default the last `frame_blocks` = 4 blocks (L = 4N samples, hop = one block) under
+// a Hann window. The reference instead zero-pads one block to L = 2N under a rectangular window
+// (window = Rectangular here): its leakage (-13 dB sidelobes, falling 6 dB/octave) spreads a
+// strong tone over the whole band, so notching ±2 bins (±47 Hz) around the tone's frequency
+// cannot remove it. Hann over 4N has a ±23 Hz main lobe, so a ±47 Hz notch also takes its first
+// two sidelobes; what is left is below -45 dB.
+// Only bins inside [freq_min, freq_max] that the mask keeps enter the cross-spectrum; each kept
+// bin is whitened (PHAT: G / |G|). The inverse transform is the cross-correlation; its peak is searched over the physical lags |lag| <= d·fs/c of the pair
 // (symmetric), then refined by a parabola through the peak and its two neighbours.
 //
 // The peak height is normalised by the number of bins that entered: 1 means every bin agrees
@@ -21,11 +21,12 @@
 
 namespace masa::localization {
 
-enum class AnalysisWindow { HannTwoBlocks, Rectangular };
+enum class AnalysisWindow { Hann, Rectangular };
 
 struct GccParams {
-  int block_frames = 1024;     // N; the FFT length is 2N
-  AnalysisWindow window = AnalysisWindow::HannTwoBlocks;
+  int block_frames = 1024;     // N
+  AnalysisWindow window = AnalysisWindow::Hann;
+  int frame_blocks = 4;        // Hann: frame = FFT length = frame_blocks·N (>= 2); Rectangular: 2N
   double sample_rate = 48000.0;
   double freq_min = 1000.0;    // Hz, analysis band
   double freq_max = 4000.0;
@@ -46,7 +47,8 @@ class GccPhat {
   // Allocates buffers and FFT plans. Throws std::invalid_argument on bad parameters.
   void configure(const GccParams& params, int channels, std::vector<MicPair> pairs);
 
-  // Rebuilds the mask: every bin within ±range_bins·fs/L of a listed frequency is ignored.
+  // Rebuilds the mask: every bin within ±range_bins·fs/(2N) Hz of a listed frequency is ignored
+  // (bins of the reference's 2N-point FFT, 23.4 Hz at 48 kHz, whatever the frame length).
   // Entries that are NaN, negative or above Nyquist are skipped; returns how many were.
   // Allocation-free.
   int set_mask(std::span<const float> frequencies_hz, int range_bins);
@@ -85,7 +87,7 @@ class GccPhat {
   int active_count_ = 0;
   std::vector<std::vector<std::complex<float>>> band_;  // per channel, per band bin
   std::vector<std::vector<float>> corr_;               // per pair, L values
-  std::vector<std::vector<float>> previous_;           // per channel, the last block (N)
+  std::vector<std::vector<float>> previous_;           // per channel, the frame's earlier blocks
   std::vector<float> window_;                          // L
   std::vector<double> corr_scale_;                     // per pair: 1 / (2 · bins used)
   float* time_ = nullptr;       // L real samples (FFTW-aligned)
