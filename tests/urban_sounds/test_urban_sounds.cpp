@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numeric>
 
@@ -170,6 +171,7 @@ TEST(UrbanSounds, ActivityMatchesTheEnergy) {
 }
 
 TEST(UrbanSounds, CarHornHasThePapersPeaks) {
+  double worst = 0.0, min_share = 1.0;
   for (int rate : {48000, 16000}) {
     for (uint64_t seed = 0; seed < 6; ++seed) {
       SCOPED_TRACE("rate " + std::to_string(rate) + " seed " + std::to_string(seed));
@@ -199,11 +201,15 @@ TEST(UrbanSounds, CarHornHasThePapersPeaks) {
         EXPECT_GT(best, bin(0.98 * f)) << f;
         EXPECT_LT(best, bin(1.02 * f)) << f;
         EXPECT_GT(10 * std::log10(p[best] / band_max), -25.0) << f << " Hz, peak at " << best * df;
+        worst = std::max(worst, std::abs(static_cast<double>(best) * df - f) / f);
       }
       // Nearly all of the 1-4 kHz energy sits on those peaks.
       EXPECT_GT(near_peaks / band_energy, 0.9);
+      min_share = std::min(min_share, near_peaks / band_energy);
     }
   }
+  std::printf("car horn: worst peak offset %.2f %%, least 1-4 kHz energy share on the peaks %.3f\n", 100 * worst,
+              min_share);
 }
 
 TEST(UrbanSounds, SirenSweepsBetweenLowAndHighPitch) {
@@ -226,6 +232,7 @@ TEST(UrbanSounds, SirenSweepsBetweenLowAndHighPitch) {
     std::sort(track.begin(), track.end());
     const double lo = track[track.size() * 3 / 100], hi = track[track.size() * 97 / 100];
     SCOPED_TRACE("seed " + std::to_string(seed) + ": " + std::to_string(lo) + ".." + std::to_string(hi));
+    std::printf("siren seed %d: pitch track 3rd..97th percentile %.0f..%.0f Hz\n", static_cast<int>(seed), lo, hi);
     EXPECT_GT(lo, 500.0);
     EXPECT_LT(lo, 900.0);
     EXPECT_GT(hi, 1100.0);
@@ -246,6 +253,7 @@ TEST(UrbanSounds, GunShotIsImpulsive) {
     const auto shot = synthesize(UrbanClass::gun_shot, 8.0, rate, seed);
     const double crest = crest_factor_db(active_part(shot, rate));
     EXPECT_GT(crest, 20.0) << "seed " << seed;
+    std::printf("gun shot seed %d: crest factor %.1f dB\n", static_cast<int>(seed), crest);
     // Broadband: the blast (first 10 ms of each shot) has a sizeable share above 2 kHz.
     std::vector<float> blasts;
     for (const auto& [a, b] : shot.activity) {
@@ -259,9 +267,11 @@ TEST(UrbanSounds, GunShotIsImpulsive) {
       if (k * rate / 256.0 > 2000) hi += p[k];
     }
     EXPECT_GT(hi / tot, 0.1) << "seed " << seed;
+    std::printf("gun shot seed %d: blast energy above 2 kHz %.2f\n", static_cast<int>(seed), hi / tot);
     for (UrbanClass c : {UrbanClass::siren, UrbanClass::car_horn, UrbanClass::engine_idling}) {
-      EXPECT_LT(crest_factor_db(active_part(synthesize(c, 5.0, 16000, seed), 16000)), crest - 6.0)
-          << masa::urban::to_string(c) << " seed " << seed;
+      const double other = crest_factor_db(active_part(synthesize(c, 5.0, 16000, seed), 16000));
+      EXPECT_LT(other, crest - 6.0) << masa::urban::to_string(c) << " seed " << seed;
+      std::printf("  %s seed %d: crest factor %.1f dB\n", masa::urban::to_string(c), static_cast<int>(seed), other);
     }
   }
 }
@@ -277,6 +287,7 @@ TEST(UrbanSounds, EngineIdlingIsLowFrequency) {
       if (k * rate / 4096.0 < 500) low += p[k];
     }
     EXPECT_GT(low / tot, 0.8) << "seed " << seed;
+    std::printf("engine idling seed %d: energy below 500 Hz %.2f\n", static_cast<int>(seed), low / tot);
   }
 }
 
@@ -327,6 +338,7 @@ TEST(UrbanSounds, ClassesAreDistinguishableBySimpleFeatures) {
     }
   }
   EXPECT_GE(correct, total - 1);
+  std::printf("nearest-centroid on 5 features: %d of %d held-out seeds right\n", correct, total);
 }
 
 TEST(UrbanSounds, BadArgumentsAreRejected) {
