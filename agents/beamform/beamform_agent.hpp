@@ -10,6 +10,7 @@
 // Steering: /theta (degrees) is kept in an atomic and applied at the start of the next
 // process(), so a block is always beamformed with one steering and nothing races.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -36,8 +37,9 @@ class BeamformAgent : public rt::Agent {
     d.doc(std::string(mix_ ? "Beamformer with interference estimate: " : "Beamformer: ") + rule +
           ", steered at θ from /theta. 48 kHz output port(s) and a 16 kHz stream on " +
           (mix_ ? "/jackaudiostereo ([target, interference] interleaved)." : "/jackaudio (mono)."));
-    d.latency_doc("one block (1024 samples) of weighted overlap-add on the 48 kHz ports; the 16 kHz stream adds the "
-                  "resampler's filter delay");
+    d.latency_doc("one block (1024 samples) of weighted overlap-add: the 48 kHz ports are the input delayed by exactly "
+                  "1024 samples; the declared latency adds the resampler's largest hold-back of the 16 kHz stream "
+                  "(stream sample j is 48 kHz output sample 3j)");
     in_ = &d.audio_input("mics", {rt::kSampleRate, 0, "one channel per mic of the set's array (channel c = mic c, mic0 = "
                                                       "phase reference), 2 to 16 mics"});
     out_ = &d.audio_output("out", {rt::kSampleRate, 1, "target estimate, the steered direction, delayed by 1024 samples"});
@@ -118,8 +120,7 @@ class BeamformAgent : public rt::Agent {
     resampled_.assign(ch_s * resampler_.max_output_frames(), 0.0f);
     pending_.assign(ch_s * (static_cast<size_t>(message_frames_) + resampler_.max_output_frames()), 0.0f);
     pending_frames_ = 0;
-    // The stream's delay in 48 kHz samples: WOLA block + soxr's filter (given in 16 kHz frames).
-    latency_ = rt::kBlockFrames + static_cast<int64_t>(std::llround(resampler_.delay_output_frames() * rt::kSampleRate / kStreamRate));
+    latency_ = rt::kBlockFrames + resampler_lag(ch);
     theta_.store(std::numeric_limits<double>::quiet_NaN());
   }
 
@@ -186,6 +187,24 @@ class BeamformAgent : public rt::Agent {
       return;
     }
     theta_.store(wrap180(t));
+  }
+
+  // soxr keeps the stream aligned (16 kHz sample j is 48 kHz sample 3j) but holds samples back
+  // while its filter fills: the lag of its newest output behind its newest input varies from
+  // block to block. The largest lag over a steady-state run of a twin converter, in 48 kHz
+  // samples, is the resampler's share of the latency.
+  static int64_t resampler_lag(int channels) {
+    dsp::StreamResampler twin;
+    twin.configure({static_cast<double>(rt::kSampleRate), static_cast<double>(kStreamRate), channels,
+                    static_cast<size_t>(rt::kBlockFrames)});
+    std::vector<float> in(static_cast<size_t>(channels) * rt::kBlockFrames, 0.0f);
+    std::vector<float> out(static_cast<size_t>(channels) * twin.max_output_frames());
+    int64_t produced = 0, lag = 0;
+    for (int b = 1; b <= 48; ++b) {
+      produced += static_cast<int64_t>(twin.process(in, out));
+      if (b > 8) lag = std::max(lag, static_cast<int64_t>(b) * rt::kBlockFrames - produced * (rt::kSampleRate / kStreamRate));
+    }
+    return lag;
   }
 
   // 48 → 16 kHz, then whole messages of message_frames frames.
