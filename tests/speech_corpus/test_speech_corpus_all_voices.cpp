@@ -1,4 +1,4 @@
-// Decodes every installed voice (about 4 s each the first time; then cached) and reports
+// Decodes every installed voice (a few seconds each the first time; then cached) and reports
 // what the corpus holds — docs/signals.md quotes these numbers.
 #include <gtest/gtest.h>
 
@@ -9,27 +9,31 @@
 
 using masa::speech::SpeechCorpus;
 
-TEST(SpeechCorpusAllVoices, EveryVoiceDecodesIntoHoursOfPrompts) {
+// One test per voice, so each stays well under a minute even on a busy machine.
+class SpeechCorpusVoice : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SpeechCorpusVoice, DecodesIntoHoursOfPrompts) {
   masa::speech::CorpusOptions o;
   o.cache_dir = MASA_TEST_CACHE_DIR;
   SpeechCorpus corpus(o);
-  for (const auto& v : corpus.voices()) {
-    const auto infos = corpus.prompts(v);
-    double speech_s = 0.0;
-    for (const auto& p : infos) {
-      for (const auto& [a, b] : p.activity) speech_s += b - a;
-    }
-    const auto n_val = std::count_if(infos.begin(), infos.end(), [](const auto& p) { return p.validation; });
-    std::printf("voice %s: %zu files, %zu prompts (%ld validation), %.3f h trimmed, %.3f h active speech\n",
-                v.c_str(), corpus.prompt_files(v).size(), infos.size(), static_cast<long>(n_val),
-                corpus.total_hours(v), speech_s / 3600.0);
-    EXPECT_GT(infos.size(), 400u) << v;
-    EXPECT_GT(corpus.total_hours(v), 0.2) << v;
-    const auto s = corpus.make_stream(v, 10.0, 48000, 1);
-    EXPECT_EQ(s.samples.size(), 480000u);
-    EXPECT_FALSE(s.activity.empty());
+  const std::string v = GetParam();
+  const auto infos = corpus.prompts(v);
+  double speech_s = 0.0;
+  for (const auto& p : infos) {
+    for (const auto& [a, b] : p.activity) speech_s += b - a;
   }
+  const auto n_val = std::count_if(infos.begin(), infos.end(), [](const auto& p) { return p.validation; });
+  std::printf("voice %s: %zu files, %zu prompts (%ld validation), %.3f h trimmed, %.3f h active speech\n", v.c_str(),
+              corpus.prompt_files(v).size(), infos.size(), static_cast<long>(n_val), corpus.total_hours(v),
+              speech_s / 3600.0);
+  EXPECT_GT(infos.size(), 400u) << v;
+  EXPECT_GT(corpus.total_hours(v), 0.2) << v;
+  const auto s = corpus.make_stream(v, 10.0, 48000, 1);
+  EXPECT_EQ(s.samples.size(), 480000u);
+  EXPECT_FALSE(s.activity.empty());
 }
+
+INSTANTIATE_TEST_SUITE_P(Installed, SpeechCorpusVoice, ::testing::Values("en", "es", "fr", "it", "ru"));
 
 TEST(SpeechCorpusAllVoices, TrainValidationSplitIsStable) {
   masa::speech::CorpusOptions o;
