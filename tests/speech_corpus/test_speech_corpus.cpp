@@ -309,3 +309,16 @@ TEST(SpeechCorpus, EvaluationVoiceIsKeptOutOfTraining) {
   // Evaluation streams from ru work through the ordinary call.
   EXPECT_EQ(corpus.make_stream("ru", 1.0, 48000, 1).samples.size(), 48000u);
 }
+
+TEST(SpeechCorpus, UnwritableCacheStillWorksFromMemory) {
+  FakeRoot fake;
+  CorpusOptions o = fake.options();
+  // A regular file where the cache folder should be: nothing can be created under it.
+  const fs::path blocker = fake.cache.path / "not-a-dir";
+  std::ofstream(blocker) << "x";
+  o.cache_dir = blocker / "cache";
+  SpeechCorpus corpus(o);
+  EXPECT_EQ(corpus.speech_stream("en", 2.0, 16000, 1).size(), 32000u);
+  EXPECT_EQ(corpus.stats().decoder_runs, 1);
+  EXPECT_EQ(corpus.stats().cache_writes, 0);
+}
