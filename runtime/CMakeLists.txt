@@ -15,3 +15,5 @@ masa_library(runtime
   DEPS masa::core masa::array_geometry masa::dsp masa::audio_io nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp)
 target_compile_definitions(masa_runtime PRIVATE MASA_SOURCE_DIR="${MASA_SOURCE_DIR}")
+add_subdirectory(live)
+add_subdirectory(dds)

@@ -1,0 +1,2 @@
+masa_msgs/Track[] tracks
+std_msgs/Header header

@@ -1,0 +1,233 @@
+#include "masa/dds/type_support.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <type_traits>
+
+#include "DOA.h"
+#include "Float32.h"
+#include "Frequencies.h"
+#include "JackAudio.h"
+#include "Levels.h"
+#include "Tracks.h"
+#include "masa/messages/messages.hpp"
+
+namespace masa::dds {
+namespace {
+
+using msg::FixedVector;
+
+// Room for frame_id plus its terminating NUL: the C sample needs a C string.
+struct FrameScratch {
+  char text[msg::Header{}.frame_id.capacity() + 1];
+};
+
+void header_to_c(const msg::Header& h, std_msgs_msg_dds__Header_& c, FrameScratch& s) {
+  c.stamp.sec = h.stamp.sec;
+  c.stamp.nanosec = h.stamp.nanosec;
+  std::copy_n(h.frame_id.data(), h.frame_id.size(), s.text);
+  s.text[h.frame_id.size()] = '\0';
+  c.frame_id = s.text;
+}
+
+const char* header_from_c(const std_msgs_msg_dds__Header_& c, msg::Header& h) {
+  h.stamp.sec = c.stamp.sec;
+  h.stamp.nanosec = c.stamp.nanosec;
+  // ROS allows nanosec up to 999999999 only.
+  if (c.stamp.nanosec >= 1000000000u) return "header.stamp.nanosec is 1e9 or more";
+  const char* f = c.frame_id ? c.frame_id : "";
+  const size_t n = std::strlen(f);
+  if (n > h.frame_id.capacity()) return "header.frame_id is longer than 32 characters";
+  h.frame_id.assign({f, n});
+  return nullptr;
+}
+
+template <size_t N>
+void seq_to_c(const FixedVector<float, N>& v, dds_sequence_float& s) {
+  s._maximum = s._length = static_cast<uint32_t>(v.size());
+  s._buffer = const_cast<float*>(v.data());  // read only by dds_write
+  s._release = false;
+}
+
+template <size_t N>
+const char* seq_from_c(const dds_sequence_float& s, FixedVector<float, N>& v, const char* too_long) {
+  if (s._length > N) return too_long;
+  for (uint32_t i = 0; i < s._length; ++i)
+    if (!std::isfinite(s._buffer[i])) return "a float is NaN or infinite";
+  v.assign({s._buffer, s._length});
+  return nullptr;
+}
+
+// ---- std_msgs/Float32
+void float32_to_c(const void* m, void* w) {
+  static_cast<std_msgs_msg_dds__Float32_*>(w)->data = static_cast<const msg::Float32*>(m)->data;
+}
+const char* float32_from_c(const void* s, void* m) {
+  const float v = static_cast<const std_msgs_msg_dds__Float32_*>(s)->data;
+  if (!std::isfinite(v)) return "data is NaN or infinite";
+  static_cast<msg::Float32*>(m)->data = v;
+  return nullptr;
+}
+
+// ---- soundloc/DOA
+struct DoaWire {
+  soundloc_msg_dds__DOA_ c;
+  FrameScratch frame;
+};
+void doa_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::DOA*>(mp);
+  auto& x = *static_cast<DoaWire*>(w);
+  seq_to_c(m.doas, x.c.doas);
+  seq_to_c(m.confs, x.c.confs);
+  x.c.size = m.size;
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* doa_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const soundloc_msg_dds__DOA_*>(sp);
+  auto& m = *static_cast<msg::DOA*>(mp);
+  if (s.doas._length != s.confs._length) return "doas and confs differ in length";
+  if (s.size != s.doas._length) return "size disagrees with the length of doas";
+  if (auto e = seq_from_c(s.doas, m.doas, "more doas than the message holds (32)")) return e;
+  if (auto e = seq_from_c(s.confs, m.confs, "more confs than the message holds (32)")) return e;
+  m.size = s.size;
+  return header_from_c(s.header, m.header);
+}
+
+// ---- soundloc/Frequencies
+struct FrequenciesWire {
+  soundloc_msg_dds__Frequencies_ c;
+  FrameScratch frame;
+};
+void frequencies_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::Frequencies*>(mp);
+  auto& x = *static_cast<FrequenciesWire*>(w);
+  seq_to_c(m.w, x.c.w);
+  x.c.size = m.size;
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* frequencies_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const soundloc_msg_dds__Frequencies_*>(sp);
+  auto& m = *static_cast<msg::Frequencies*>(mp);
+  if (s.size != s.w._length) return "size disagrees with the length of w";
+  if (auto e = seq_from_c(s.w, m.w, "more frequencies than the message holds (128)")) return e;
+  m.size = s.size;
+  return header_from_c(s.header, m.header);
+}
+
+// ---- jack_msgs/JackAudio
+struct JackAudioWire {
+  jack_msgs_msg_dds__JackAudio_ c;
+  FrameScratch frame;
+};
+void jackaudio_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::JackAudio*>(mp);
+  auto& x = *static_cast<JackAudioWire*>(w);
+  seq_to_c(m.data, x.c.data);
+  x.c.size = m.size;
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* jackaudio_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const jack_msgs_msg_dds__JackAudio_*>(sp);
+  auto& m = *static_cast<msg::JackAudio*>(mp);
+  if (s.size != s.data._length) return "size disagrees with the length of data";
+  if (auto e = seq_from_c(s.data, m.data, "more samples than the message holds (4096)")) return e;
+  m.size = s.size;
+  return header_from_c(s.header, m.header);
+}
+
+// ---- masa_msgs/Tracks
+struct TracksWire {
+  masa_msgs_msg_dds__Tracks_ c;
+  masa_msgs_msg_dds__Track_ items[msg::kMaxDoas];
+  FrameScratch frame;
+};
+void tracks_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::Tracks*>(mp);
+  auto& x = *static_cast<TracksWire*>(w);
+  for (size_t i = 0; i < m.tracks.size(); ++i) {
+    x.items[i] = {m.tracks[i].id, m.tracks[i].azimuth, m.tracks[i].confidence, m.tracks[i].age};
+  }
+  x.c.tracks._maximum = x.c.tracks._length = static_cast<uint32_t>(m.tracks.size());
+  x.c.tracks._buffer = x.items;
+  x.c.tracks._release = false;
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* tracks_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const masa_msgs_msg_dds__Tracks_*>(sp);
+  auto& m = *static_cast<msg::Tracks*>(mp);
+  if (s.tracks._length > msg::kMaxDoas) return "more tracks than the message holds (32)";
+  m.tracks.clear();
+  for (uint32_t i = 0; i < s.tracks._length; ++i) {
+    const auto& t = s.tracks._buffer[i];
+    if (!std::isfinite(t.azimuth) || !std::isfinite(t.confidence) || !std::isfinite(t.age)) return "a float is NaN or infinite";
+    m.tracks.push_back({t.id, t.azimuth, t.confidence, t.age});
+  }
+  return header_from_c(s.header, m.header);
+}
+
+// ---- masa_msgs/Levels
+struct LevelsWire {
+  masa_msgs_msg_dds__Levels_ c;
+  FrameScratch frame;
+};
+void levels_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::Levels*>(mp);
+  auto& x = *static_cast<LevelsWire*>(w);
+  seq_to_c(m.rms_db, x.c.rms_db);
+  seq_to_c(m.peak_db, x.c.peak_db);
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* levels_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const masa_msgs_msg_dds__Levels_*>(sp);
+  auto& m = *static_cast<msg::Levels*>(mp);
+  if (s.rms_db._length != s.peak_db._length) return "rms_db and peak_db differ in length";
+  if (auto e = seq_from_c(s.rms_db, m.rms_db, "more channels than the message holds (16)")) return e;
+  if (auto e = seq_from_c(s.peak_db, m.peak_db, "more channels than the message holds (16)")) return e;
+  return header_from_c(s.header, m.header);
+}
+
+// The C sample must sit at the start of its wire struct: the transport hands `wire` to dds_write.
+static_assert(offsetof(DoaWire, c) == 0 && offsetof(JackAudioWire, c) == 0 && offsetof(TracksWire, c) == 0);
+
+constexpr int kDepth = 10;       // ROS 2 default
+constexpr int kAudioDepth = 100; // DESIGN §4: audio keeps more
+
+const TypeSupport kTypes[] = {
+    {msg::Float32::kRosType, &std_msgs_msg_dds__Float32__desc, sizeof(msg::Float32), sizeof(std_msgs_msg_dds__Float32_), kDepth,
+     float32_to_c, float32_from_c},
+    {msg::DOA::kRosType, &soundloc_msg_dds__DOA__desc, sizeof(msg::DOA), sizeof(DoaWire), kDepth, doa_to_c, doa_from_c},
+    {msg::Frequencies::kRosType, &soundloc_msg_dds__Frequencies__desc, sizeof(msg::Frequencies), sizeof(FrequenciesWire), kDepth,
+     frequencies_to_c, frequencies_from_c},
+    {msg::JackAudio::kRosType, &jack_msgs_msg_dds__JackAudio__desc, sizeof(msg::JackAudio), sizeof(JackAudioWire), kAudioDepth,
+     jackaudio_to_c, jackaudio_from_c},
+    {msg::Tracks::kRosType, &masa_msgs_msg_dds__Tracks__desc, sizeof(msg::Tracks), sizeof(TracksWire), kDepth, tracks_to_c,
+     tracks_from_c},
+    {msg::Levels::kRosType, &masa_msgs_msg_dds__Levels__desc, sizeof(msg::Levels), sizeof(LevelsWire), kDepth, levels_to_c,
+     levels_from_c},
+};
+
+}  // namespace
+
+const std::vector<const TypeSupport*>& all_type_supports() {
+  static const std::vector<const TypeSupport*> all = [] {
+    std::vector<const TypeSupport*> v;
+    for (const auto& t : kTypes) v.push_back(&t);
+    return v;
+  }();
+  return all;
+}
+
+const TypeSupport* find_type_support(const std::string& ros_type) {
+  for (const auto& t : kTypes)
+    if (ros_type == t.ros_type) return &t;
+  return nullptr;
+}
+
+dds_topic_descriptor_t without_type_information(const dds_topic_descriptor_t& d) {
+  return dds_topic_descriptor_t{d.m_size,   d.m_align, d.m_flagset & ~static_cast<uint32_t>(DDS_TOPIC_XTYPES_METADATA),
+                                d.m_nkeys,  d.m_typename, d.m_keys, d.m_nops, d.m_ops, d.m_meta, {nullptr, 0}, {nullptr, 0},
+                                d.restrict_data_representation};
+}
+
+}  // namespace masa::dds
