@@ -1,0 +1,39 @@
+#pragma once
+// Allocation-free single-precision GEMM on column-major data: C += A·B.
+// Eigen's sequential GEMM takes its packing buffers from the heap when they exceed its stack
+// limit; this workspace hands it buffers reserved once, so a product inside process() never
+// allocates. It is per stream (not thread-safe), like every other piece of state.
+#include <cstdint>
+#include <memory>
+
+namespace masa::nn {
+
+class Gemm {
+ public:
+  Gemm();
+  ~Gemm();
+  Gemm(Gemm&&) noexcept;
+  Gemm& operator=(Gemm&&) noexcept;
+  Gemm(const Gemm&) = delete;
+  Gemm& operator=(const Gemm&) = delete;
+
+  // Grows the packing buffers so that an (m×k)·(k×n) product needs no allocation. May allocate.
+  void reserve(int64_t m, int64_t n, int64_t k);
+
+  // C[m×n] += A[m×k] · B[k×n]; column-major with leading dimensions lda, ldb, ldc.
+  // Throws std::logic_error when the shape was not reserved (a programming error).
+  void run(int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b, int64_t ldb, float* c,
+           int64_t ldc) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// y[m] += A[m×k]·x[k], A column-major with leading dimension lda. Allocation-free.
+void gemv_accumulate(int64_t m, int64_t k, const float* a, int64_t lda, const float* x, float* y);
+
+// The kernel variant in use ("generic" or "avx2+fma"); MASA_NN_KERNEL=generic forces the baseline.
+const char* kernel_name();
+
+}  // namespace masa::nn

@@ -1,0 +1,77 @@
+#include "masa/nn/gemm.hpp"
+
+#include <cstdlib>
+#include <stdexcept>
+
+#include "gemm_kernel.hpp"
+
+namespace masa::nn {
+
+namespace {
+const kernel::Api& select_kernel() {
+#if defined(MASA_NN_HAVE_AVX2)
+  const char* force = std::getenv("MASA_NN_KERNEL");
+  const bool generic = force != nullptr && std::string_view(force) == "generic";
+  if (!generic && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return kernel::kAvx2;
+#endif
+  return kernel::kGeneric;
+}
+const kernel::Api& active() {
+  static const kernel::Api& k = select_kernel();
+  return k;
+}
+
+struct AlignedFree {
+  void operator()(float* p) const { std::free(p); }
+};
+}  // namespace
+
+const char* kernel_name() { return active().name; }
+
+struct Gemm::Impl {
+  std::unique_ptr<float, AlignedFree> a, b;
+  size_t size_a = 0, size_b = 0;
+  static void grow(std::unique_ptr<float, AlignedFree>& p, size_t& have, size_t need) {
+    if (need <= have) return;
+    const size_t bytes = ((need * sizeof(float) + 63) / 64) * 64;
+    p.reset(static_cast<float*>(std::aligned_alloc(64, bytes)));
+    if (!p) throw std::bad_alloc();
+    have = need;
+  }
+};
+
+Gemm::Gemm() : impl_(std::make_unique<Impl>()) {}
+Gemm::~Gemm() = default;
+Gemm::Gemm(Gemm&&) noexcept = default;
+Gemm& Gemm::operator=(Gemm&&) noexcept = default;
+
+void Gemm::reserve(int64_t m, int64_t n, int64_t k) {
+  // Streaming calls see every n up to the maximum; the blocking heuristic need not be monotonic,
+  // so take the largest buffers over n, n/2, …, 1 (and the same for m).
+  for (int64_t mm = m; mm >= 1; mm /= 2) {
+    for (int64_t nn = n; nn >= 1; nn /= 2) {
+      int64_t mc, nc, kc;
+      active().blocking(mm, nn, k, mc, nc, kc);
+      Impl::grow(impl_->a, impl_->size_a, static_cast<size_t>(kc * mc));
+      Impl::grow(impl_->b, impl_->size_b, static_cast<size_t>(kc * nc));
+    }
+  }
+}
+
+void Gemm::run(int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b, int64_t ldb, float* c,
+               int64_t ldc) const {
+  if (m <= 0 || n <= 0 || k <= 0) return;
+  int64_t mc, nc, kc;
+  active().blocking(m, n, k, mc, nc, kc);
+  if (static_cast<size_t>(kc * std::min(mc, m)) > impl_->size_a ||
+      static_cast<size_t>(kc * std::min(nc, n)) > impl_->size_b) {
+    throw std::logic_error("nn::Gemm: product shape was not reserved");
+  }
+  active().gemm(m, n, k, a, lda, b, ldb, c, ldc, impl_->a.get(), impl_->b.get(), mc, nc, kc);
+}
+
+void gemv_accumulate(int64_t m, int64_t k, const float* a, int64_t lda, const float* x, float* y) {
+  active().gemv(m, k, a, lda, x, y);
+}
+
+}  // namespace masa::nn

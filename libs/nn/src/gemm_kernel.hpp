@@ -1,0 +1,25 @@
+#pragma once
+// One GEMM/GEMV kernel per instruction set. Each variant is its own translation unit with Eigen's
+// namespace renamed, so the differently compiled template instantiations cannot be merged by the
+// linker; gemm.cpp picks one at run time from what the CPU supports.
+#include <cstdint>
+
+namespace masa::nn::kernel {
+
+struct Api {
+  const char* name;
+  // Eigen's cache blocking (kc, mc, nc) for an m×n×k product.
+  void (*blocking)(int64_t m, int64_t n, int64_t k, int64_t& mc, int64_t& nc, int64_t& kc);
+  // C += A·B (column-major) with packing buffers block_a (kc·mc) and block_b (kc·nc), 64-byte aligned.
+  void (*gemm)(int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b, int64_t ldb, float* c,
+               int64_t ldc, float* block_a, float* block_b, int64_t mc, int64_t nc, int64_t kc);
+  // y[m] += A[m×k]·x[k] (column-major A).
+  void (*gemv)(int64_t m, int64_t k, const float* a, int64_t lda, const float* x, float* y);
+};
+
+extern const Api kGeneric;
+#if defined(MASA_NN_HAVE_AVX2)
+extern const Api kAvx2;
+#endif
+
+}  // namespace masa::nn::kernel
