@@ -76,7 +76,22 @@ void BM_Agent(benchmark::State& state) {
   state.SetLabel(types[state.range(0)]);
 }
 
+// Re-steering at a block boundary (what a /theta costs the next process()).
+void BM_Steer(benchmark::State& state) {
+  const auto a = array_of(static_cast<int>(state.range(0)));
+  masa::beamforming::Beamformer b;
+  b.configure(a, {});
+  double theta = 0.0;
+  for (auto _ : state) {
+    theta = theta > 170.0 ? -170.0 : theta + 1.0;
+    b.steer(theta);
+    benchmark::DoNotOptimize(b.steering().weights(0).data());
+  }
+}
+
 }  // namespace
+
+BENCHMARK(BM_Steer)->ArgName("mics")->Arg(3)->Arg(16)->Unit(benchmark::kMicrosecond);
 
 // Args: method (0 phase, 1 mvdr), mix, mics.
 BENCHMARK(BM_Library)

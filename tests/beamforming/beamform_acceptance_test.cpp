@@ -115,20 +115,31 @@ TEST(BeamformAcceptance, TwoTalkersAndSteeringError) {
     const size_t skip = 16000 / 4;  // the first 0.25 s: MVDR's covariance is still empty
     const double base = si_sdr_16k(raw, ref, skip);
     std::printf("TALKERS %s | raw mic0 SI-SDR %.2f dB\n", t.what.c_str(), base);
-    for (const char* type : {"beamformphase", "beamformmvdr"}) {
+    // The last entry is not a default: MVDR with 100x the diagonal loading, to show how
+    // loading trades peak gain for tolerance to steering error (not asserted).
+    struct Variant {
+      const char* type;
+      const char* loading;
+    };
+    for (const Variant v : {Variant{"beamformphase", nullptr}, Variant{"beamformmvdr", nullptr}, Variant{"beamformmvdr", "0.1"}}) {
+      const std::string label = std::string(v.type) + (v.loading ? std::string(" diag_loading ") + v.loading : "");
       for (int sign : {+1, -1}) {
         double prev = 1e9;
         for (int err = 0; err <= 30; err += 5) {
           const double steer = sign * err;
-          AgentDriver d(type, 3, &a, {{"initial_doa", std::to_string(steer)}});
+          std::vector<std::pair<std::string, std::string>> params = {{"initial_doa", std::to_string(steer)}};
+          if (v.loading) params.emplace_back("diag_loading", v.loading);
+          AgentDriver d(v.type, 3, &a, params);
           d.run(mics);
           const double s = si_sdr_16k(d.stream[0], ref, skip);
           const double gain = s - base;
-          std::printf("CURVE %s | %s | steering %+g | SI-SDR %.2f dB | gain %.2f dB\n", t.what.c_str(), type, steer, s, gain);
-          if (err == 0) {
-            EXPECT_GE(gain, 6.0) << type << " " << t.what;
+          std::printf("CURVE %s | %s | steering %+g | SI-SDR %.2f dB | gain %.2f dB\n", t.what.c_str(), label.c_str(), steer, s, gain);
+          if (v.loading == nullptr) {
+            if (err == 0) {
+              EXPECT_GE(gain, 6.0) << label << " " << t.what;
+            }
+            EXPECT_LE(gain, prev + 0.5) << label << " steering " << steer << " " << t.what;
           }
-          EXPECT_LE(gain, prev + 0.5) << type << " steering " << steer << " " << t.what;
           prev = gain;
         }
       }

@@ -62,7 +62,7 @@ int MvdrBeamformer::process(std::span<const std::complex<float>> spectra, const 
     double mbar = 0.0;
     for (int m = 0; m < M; ++m) {
       x[m] = std::complex<double>(spectra[static_cast<size_t>(m) * B + k]);
-      mbar += std::abs(x[m]);
+      mbar += std::sqrt(std::norm(x[m]));  // not std::abs: its hypot is slow
     }
     if (mbar / M <= threshold) {
       target[k] = reject * x0;

@@ -1,5 +1,6 @@
 #include "masa/beamforming/phase_mask.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -8,6 +9,28 @@
 namespace masa::beamforming {
 
 inline constexpr int kMaxMaskMics = 64;
+
+namespace {
+
+// |arg(re + j·im)| in [0, π] from a 7th-order minimax arctangent on [0, 1] (error below
+// 1e-5 rad = 0.0006°, far under any min_phase): std::atan2 per mic pair and bin was most of the
+// phase mask's time.
+inline float abs_angle(float re, float im) {
+  const float ax = std::abs(re), ay = std::abs(im);
+  const float hi = std::max(ax, ay), lo = std::min(ax, ay);
+  if (hi == 0.0f) return 0.0f;
+  const float a = lo / hi;
+  const float s = a * a;
+  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
+  if (ay > ax) r = 1.57079637f - r;
+  if (re < 0.0f) r = 3.14159274f - r;
+  return r;
+}
+
+// |z| without std::abs's hypot (overflow-safe and slow); spectra are far from float's limits.
+inline float magnitude(std::complex<float> z) { return std::sqrt(z.real() * z.real() + z.imag() * z.imag()); }
+
+}  // namespace
 
 std::optional<std::string> validate(const PhaseMaskParams& p) {
   if (!(p.min_phase_deg > 0.0 && p.min_phase_deg <= 180.0)) return "min_phase must be in (0, 180] degrees";
@@ -35,7 +58,7 @@ int phase_mask_spectra(std::span<const std::complex<float>> spectra, const Steer
   int accepted = 0;
   for (size_t k = 1; k < B; ++k) {
     float mbar = 0.0f;
-    for (int m = 0; m < M; ++m) mbar += std::abs(spectra[static_cast<size_t>(m) * B + k]);
+    for (int m = 0; m < M; ++m) mbar += magnitude(spectra[static_cast<size_t>(m) * B + k]);
     mbar *= inv_m;
     const std::complex<float> x0 = spectra[k];
     bool accept = false;
@@ -46,14 +69,14 @@ int phase_mask_spectra(std::span<const std::complex<float>> spectra, const Steer
       for (int a = 0; a < M && sum < limit_sum; ++a) {
         for (int b = a + 1; b < M; ++b) {
           const std::complex<float> d = u[static_cast<size_t>(a)] * std::conj(u[static_cast<size_t>(b)]);
-          sum += std::abs(std::atan2(d.imag(), d.real()));
+          sum += abs_angle(d.real(), d.imag());
         }
       }
       accept = sum < limit_sum;
     }
     const float g = accept ? 1.0f : reject;
     accepted += accept ? 1 : 0;
-    const float a0 = std::abs(x0);
+    const float a0 = magnitude(x0);
     const std::complex<float> y = a0 > 0.0f ? x0 * (g * mbar / a0) : std::complex<float>{g * mbar, 0.0f};
     target[k] = y;
     if (mix) {
