@@ -13,6 +13,8 @@ packages=(
   libfftw3-dev libeigen3-dev libsndfile1-dev libsoxr-dev libyaml-cpp-dev libspdlog-dev
   libcli11-dev nlohmann-json3-dev libssl-dev libsvm-dev libwebrtc-audio-processing-dev
   libjack-jackd2-dev jackd2 cyclonedds-dev cyclonedds-tools
+  # reports: SVG → PNG figures, and PNG decoding in their tests
+  librsvg2-bin fonts-dejavu-core libpng-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # speech corpus (real recorded prompts; ru is for evaluation only) and its decoder

@@ -1,0 +1,281 @@
+#include "run_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "masa/metrics/doa_error.hpp"
+#include "masa/runtime/agent.hpp"
+#include "svg_chart.hpp"
+
+namespace masa::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::vector<json> read_jsonl(const fs::path& p) {
+  std::vector<json> out;
+  std::ifstream in(p);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    try {
+      out.push_back(json::parse(line));
+    } catch (const json::exception& e) {
+      throw rt::ConfigError(p.string() + ":" + std::to_string(n) + ": not a JSON line (" + e.what() + ")");
+    }
+  }
+  return out;
+}
+
+std::string esc(const std::string& s) {
+  std::string o;
+  for (char c : s) o += c == '<' ? std::string("&lt;") : c == '&' ? std::string("&amp;") : std::string(1, c);
+  return o;
+}
+
+struct SourceTruth {
+  std::string id, cls;
+  std::vector<metrics::TimedAngle> azimuth;
+};
+
+std::vector<SourceTruth> read_truth(const fs::path& truth_file) {
+  std::vector<SourceTruth> out;
+  std::ifstream in(truth_file);
+  json t;
+  try {
+    t = json::parse(in);
+  } catch (const json::exception& e) {
+    throw rt::ConfigError(truth_file.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!t.contains("sources") || !t["sources"].is_array()) throw rt::ConfigError(truth_file.string() + ": sources: missing");
+  for (const auto& s : t["sources"]) {
+    SourceTruth st;
+    st.id = s.value("id", "");
+    st.cls = s.value("role", "") == "target" ? "target" : s.value("class", "");
+    for (const auto& k : s.value("azimuth", json::array())) st.azimuth.push_back({k[0].get<double>(), k[1].get<double>()});
+    out.push_back(std::move(st));
+  }
+  return out;
+}
+
+// Truth azimuth as a dense line (for plotting), wrapped like the estimates.
+ChartSeries truth_series(const SourceTruth& s, double t_end, const std::string& color) {
+  ChartSeries c;
+  c.style = ChartSeries::Style::Line;
+  c.dashed = true;
+  c.color = color;
+  c.name = "truth " + s.id;
+  for (double t = 0; t <= t_end; t += 0.1) {
+    c.x.push_back(t);
+    c.y.push_back(metrics::truth_azimuth_at(s.azimuth, t));
+  }
+  return c;
+}
+
+void render_png(const fs::path& svg, const fs::path& png) {
+  const std::string cmd = "rsvg-convert -o '" + png.string() + "' '" + svg.string() + "' 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) {
+    throw rt::ConfigError("rsvg-convert failed on " + svg.string() + " (is librsvg2-bin installed? scripts/setup.sh installs it)");
+  }
+}
+
+}  // namespace
+
+ReportResult write_report(const ReportRequest& req) {
+  const fs::path manifest_path = req.run_dir / "manifest.json";
+  if (!fs::exists(manifest_path)) {
+    throw rt::ConfigError(req.run_dir.string() + ": not a run directory (no manifest.json; make one with `masa run`)");
+  }
+  json manifest;
+  {
+    std::ifstream in(manifest_path);
+    try {
+      manifest = json::parse(in);
+    } catch (const json::exception& e) {
+      throw rt::ConfigError(manifest_path.string() + ": not valid JSON (" + e.what() + ")");
+    }
+  }
+  const double duration = manifest["input"].value("seconds", 0.0);
+
+  std::optional<fs::path> scene = req.scene_dir;
+  if (!scene && manifest["input"].contains("path")) {
+    const fs::path guess = fs::path(manifest["input"]["path"].get<std::string>()).parent_path();
+    if (fs::exists(guess / "truth.json")) scene = guess;
+  }
+  std::vector<SourceTruth> truth;
+  if (scene) truth = read_truth(*scene / "truth.json");
+  const SourceTruth* target = nullptr;
+  for (const auto& s : truth)
+    if (s.cls == "target") target = &s;
+
+  const fs::path topics = req.run_dir / "topics";
+  std::vector<std::pair<std::string, Chart>> charts;
+
+  // 1. Sources over time: tracks with ids when soundloc published them, else raw θ_est.
+  {
+    Chart c;
+    c.title = "Sources over time (soundloc)";
+    c.x_label = "time (s)";
+    c.y_label = "azimuth (°)";
+    c.y_min = -180;
+    c.y_max = 180;
+    c.y_step = 45;
+    c.x_min = 0;
+    c.x_max = duration;
+    std::map<int, ChartSeries> tracks;
+    if (fs::exists(topics / "masa_tracks.jsonl")) {
+      for (const auto& m : read_jsonl(topics / "masa_tracks.jsonl")) {
+        for (const auto& tr : m["msg"]["tracks"]) {
+          auto& s = tracks[tr["id"].get<int>()];
+          s.style = ChartSeries::Style::Points;
+          s.x.push_back(m["t"].get<double>());
+          s.y.push_back(tr["azimuth"].get<double>());
+          s.size.push_back(1.0 + std::min(4.0, tr["confidence"].get<double>() / 4.0));
+        }
+      }
+      int i = 0;
+      for (auto& [id, s] : tracks) {
+        s.name = "track " + std::to_string(id);
+        s.color = series_color(i++);
+        c.series.push_back(s);
+      }
+    } else if (fs::exists(topics / "theta_est.jsonl")) {
+      ChartSeries s;
+      s.style = ChartSeries::Style::Points;
+      s.name = "θ_est";
+      s.color = series_color(0);
+      for (const auto& m : read_jsonl(topics / "theta_est.jsonl")) {
+        for (size_t k = 0; k < m["msg"]["doas"].size(); ++k) {
+          s.x.push_back(m["t"].get<double>());
+          s.y.push_back(m["msg"]["doas"][k].get<double>());
+          s.size.push_back(1.0 + std::min(4.0, m["msg"]["confs"][k].get<double>() / 4.0));
+        }
+      }
+      c.series.push_back(s);
+    }
+    if (!c.series.empty()) {
+      int i = 0;
+      for (const auto& s : truth) c.series.push_back(truth_series(s, duration, i++ == 0 ? "#000" : "#888"));
+      charts.emplace_back("sources", c);
+    }
+  }
+
+  // 2. θ_corr, the direction the beamformer is steered at.
+  std::vector<metrics::TimedAngle> theta;
+  if (fs::exists(topics / "theta.jsonl")) {
+    Chart c;
+    c.title = "Steering direction θ_corr (/theta)";
+    c.x_label = "time (s)";
+    c.y_label = "azimuth (°)";
+    c.x_min = 0;
+    c.x_max = duration;
+    ChartSeries s;
+    s.style = ChartSeries::Style::Steps;
+    s.name = "θ_corr";
+    s.color = series_color(0);
+    for (const auto& m : read_jsonl(topics / "theta.jsonl")) {
+      theta.push_back({m["t"].get<double>(), m["msg"]["data"].get<double>()});
+      s.x.push_back(theta.back().t);
+      s.y.push_back(theta.back().deg);
+    }
+    c.series.push_back(s);
+    if (target) {
+      c.series.push_back(truth_series(*target, duration, "#000"));
+      const double ref = metrics::truth_azimuth_at(target->azimuth, duration);
+      c.y_min = ref - 30;
+      c.y_max = ref + 30;
+    }
+    charts.emplace_back("theta", c);
+  }
+
+  // 3. Quality estimates.
+  {
+    Chart c;
+    c.title = "Estimated speech quality (onlinesqa)";
+    c.x_label = "time (s)";
+    c.y_label = "Q";
+    c.x_min = 0;
+    c.x_max = duration;
+    int i = 0;
+    for (const char* q : {"STOI", "SDR"}) {
+      const fs::path f = topics / (std::string(q) + ".jsonl");
+      if (!fs::exists(f)) continue;
+      ChartSeries s;
+      s.name = q;
+      s.color = series_color(i++);
+      for (const auto& m : read_jsonl(f)) {
+        s.x.push_back(m["t"].get<double>());
+        s.y.push_back(m["msg"]["data"].get<double>());
+      }
+      c.series.push_back(s);
+    }
+    if (!c.series.empty()) charts.emplace_back("quality", c);
+  }
+
+  const fs::path out_dir = req.run_dir / "report";
+  fs::create_directories(out_dir);
+  ReportResult result;
+  std::ostringstream html;
+  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>MASA run: " << esc(manifest["set"].value("name", "")) << "</title>"
+       << "<style>body{font-family:DejaVu Sans,sans-serif;max-width:960px;margin:2em auto;color:#222}"
+       << "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
+       << "th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}</style></head><body>\n";
+  html << "<h1>Run of set " << esc(manifest["set"].value("name", "")) << "</h1>\n";
+  char line[512];
+  std::snprintf(line, sizeof line, "<p>Input %s: %.1f s, %d channels. Wall time %.2f s (real-time factor %.4f). masa %s (%s).</p>\n",
+                esc(manifest["input"].value("path", "")).c_str(), duration, manifest["input"].value("channels", 0),
+                manifest.value("wall_seconds", 0.0), manifest.value("real_time_factor", 0.0),
+                manifest.value("masa_version", "").c_str(), manifest.value("git_hash", "").c_str());
+  html << line;
+  for (const auto& [name, chart] : charts) {
+    const std::string svg = chart_to_svg(chart);
+    html << "<figure>" << svg << "</figure>\n";
+    if (req.png) {
+      const fs::path svg_path = out_dir / (name + ".svg");
+      std::ofstream(svg_path) << svg;
+      const fs::path png = out_dir / (name + ".png");
+      render_png(svg_path, png);
+      result.figures.push_back(png);
+    }
+  }
+  result.charts = static_cast<int>(charts.size());
+  if (target && !theta.empty()) {
+    metrics::DoaErrorParams p;
+    p.t1 = duration;
+    p.t0 = std::max(0.0, duration - 30.0);
+    const auto e = metrics::doa_error(theta, target->azimuth, p);
+    std::snprintf(line, sizeof line,
+                  "<h2>DOA error of θ_corr against the target, last %.0f s</h2><table><tr><th>mean</th><th>median</th>"
+                  "<th>within ±5°</th><th>coverage</th></tr><tr><td>%.2f°</td><td>%.2f°</td><td>%.0f%%</td><td>%.0f%%</td></tr></table>\n",
+                  p.t1 - p.t0, e.mean_abs_deg, e.median_abs_deg, 100 * e.within_share, 100 * e.coverage);
+    html << line;
+  }
+  html << "<h2>Agents</h2><table><tr><th>agent</th><th>process() calls</th><th>mean µs</th><th>max µs</th>"
+       << "<th>received</th><th>published</th><th>dropped</th></tr>\n";
+  for (const auto& [name, st] : manifest["statistics"].items()) {
+    std::snprintf(line, sizeof line, "<tr><td>%s</td><td>%lld</td><td>%.1f</td><td>%.1f</td><td>%lld</td><td>%lld</td><td>%lld</td></tr>\n",
+                  esc(name).c_str(), static_cast<long long>(st.value("process_calls", 0)), st.value("process_mean_us", 0.0),
+                  st.value("process_max_us", 0.0), static_cast<long long>(st.value("messages_received", 0)),
+                  static_cast<long long>(st.value("messages_published", 0)), static_cast<long long>(st.value("messages_dropped", 0)));
+    html << line;
+  }
+  html << "</table>\n";
+  if (charts.empty()) html << "<p>This run published none of /masa/tracks, /theta_est, /theta, /STOI, /SDR: no charts.</p>\n";
+  html << "</body></html>\n";
+  result.html = out_dir / "index.html";
+  std::ofstream(result.html) << html.str();
+  return result;
+}
+
+}  // namespace masa::cli

@@ -1,0 +1,26 @@
+#pragma once
+// `masa report RUN_DIR`: a self-contained HTML report of an offline run (charts inline as SVG)
+// plus PNG figures like the paper's: soundloc's sources over time, θ_corr over time, quality
+// over time, and a table of per-agent statistics and, when the scene's truth is known, the
+// DOA error of θ_corr.
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+namespace masa::cli {
+
+struct ReportRequest {
+  std::filesystem::path run_dir;
+  std::optional<std::filesystem::path> scene_dir;  // default: the input's folder, if it has truth.json
+  bool png = true;
+};
+
+struct ReportResult {
+  std::filesystem::path html;
+  std::vector<std::filesystem::path> figures;  // PNGs
+  int charts = 0;
+};
+
+ReportResult write_report(const ReportRequest& request);
+
+}  // namespace masa::cli
