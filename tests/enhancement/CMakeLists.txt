@@ -1,0 +1,15 @@
+masa_test(enhancement_tests
+  SOURCES test_demucs.cpp test_convert.cpp
+  DEPS masa::enhancement
+  LABELS unit)
+
+masa_test(demucs_agent_tests
+  SOURCES test_demucs_agent.cpp
+  DEPS masa::agents masa::enhancement
+  LABELS unit)
+
+# Counting allocations replaces operator new and malloc: a binary of its own.
+masa_test(demucs_alloc_tests
+  SOURCES test_demucs_allocation.cpp
+  DEPS masa::agents masa::enhancement
+  LABELS unit)
