@@ -79,7 +79,7 @@ class BeamformAgent : public rt::Agent {
           .range(0.0, 1.0);
       d.param("reject_gain", &mvdr_.reject_gain, "gain of the reference in bins that are not beamformed").range(0.0, 1.0);
     }
-    d.param("message_frames", &message_frames_, "16 kHz frames per /jackaudio message").range(16, 2048);
+    d.param("message_frames", &message_frames_, "16 kHz frames per stream message (a stereo message holds twice as many values)").range(16, 2048);
 
     bad_theta_ = &d.warning("bad_theta", "ignored a /theta value that is NaN, infinite or beyond ±360°; the steering is unchanged");
     bad_input_ = &d.warning("nonfinite_input", "NaN/Inf input samples were replaced by 0");

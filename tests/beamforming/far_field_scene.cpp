@@ -222,7 +222,7 @@ void AgentDriver::send_theta(float theta_deg) {
 void AgentDriver::step(std::span<const float* const> input) {
   auto& d = host_->declaration();
   auto& in = *d.inputs().front();
-  for (int c = 0; c < in.channels(); ++c) std::copy_n(input[static_cast<size_t>(c)], 1024, in.channel(c).data());
+  for (int c = 0; c < in.channels(); ++c) std::copy_n(input[static_cast<size_t>(c)], 1024, in.writable(c).data());
   in.set_frames(1024);
   for (auto& out : d.outputs()) out->set_frames(1024);
   host_->agent().process(rt::Block{now(), 1024});
