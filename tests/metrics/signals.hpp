@@ -8,7 +8,7 @@
 namespace masa::metrics::test {
 
 // Speech-like: syllables of harmonics under a slow envelope with pauses; seeded.
-inline std::vector<double> speech_like(int fs, double seconds, uint32_t seed) {
+inline std::vector<double> speech_like(int fs, double seconds, uint32_t seed, double noise_floor = 1e-5) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const size_t n = static_cast<size_t>(fs * seconds);
@@ -30,6 +30,12 @@ inline std::vector<double> speech_like(int fs, double seconds, uint32_t seed) {
       }
     }
     pos += dur + static_cast<size_t>((0.03 + 0.2 * u(rng)) * fs);
+  }
+  // A recording's noise floor (-100 dB): without it the pauses are exact zeros and the
+  // spectrum a set of lines, which no real reference has.
+  if (noise_floor > 0) {
+    std::normal_distribution<double> floor(0.0, noise_floor);
+    for (double& v : x) v += floor(rng);
   }
   return x;
 }

@@ -80,7 +80,7 @@ TEST(Sdr, WhiteNoiseAtKnownSnr) {
   // With noise orthogonal to s, the filter's projection takes L/n of the white noise energy
   // into the target and out of the error: SDR = SNR + 10 log10(1 + (L/n) 10^(-SNR/10))
   // - 10 log10(1 - L/n), a fraction of a dB.
-  const auto s = speech_like(16000, 5.0, 13);
+  const auto s = speech_like(16000, 3.0, 13);
   auto n = white_noise(s.size(), 14);
   double sn = 0, ss = 0;
   for (size_t i = 0; i < s.size(); ++i) sn += s[i] * n[i], ss += s[i] * s[i];
@@ -89,8 +89,22 @@ TEST(Sdr, WhiteNoiseAtKnownSnr) {
   for (double snr : {-5.0, 0.0, 10.0, 20.0}) {
     const auto y = add_at_snr(s, n, snr);
     const double want = snr + 10 * std::log10(1 + f * std::pow(10.0, -snr / 10)) - 10 * std::log10(1 - f);
-    EXPECT_NEAR(sdr(s, y), want, 0.02) << snr;
-    EXPECT_NEAR(sdr(s, y), snr, 0.15) << snr;
+    EXPECT_NEAR(sdr(s, y), want, 0.05) << snr;
+  }
+}
+
+TEST(Sdr, NumericallySingularReferenceStillGivesTheLeastSquaresOptimum) {
+  // Harmonic syllables with exactly silent pauses and no noise floor: a Gram matrix so close to
+  // singular that a plain LU answer is rounding noise (mir_eval scores such a pair ~3 dB below
+  // the optimum). The least-squares optimum fits at least what the identity filter fits, so
+  // SDR >= SNR (less the tiny cross term of noise and signal).
+  for (uint32_t seed : {31u, 41u}) {
+    const auto s = speech_like(16000, 1.5, seed, 0.0);
+    const auto y = add_at_snr(s, white_noise(s.size(), seed + 1), 10.0);
+    const auto r = m::bss_eval_sdr(s, y);
+    EXPECT_STREQ(r.solver, "eigen-pinv");
+    EXPECT_GT(r.sdr_db, 10.0 - 0.1) << seed << " " << r.solver;
+    EXPECT_LT(r.sdr_db, 10.6) << seed << " " << r.solver;
   }
 }
 

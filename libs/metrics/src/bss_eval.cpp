@@ -58,14 +58,30 @@ SdrResult compute(const std::vector<double>& s, const std::vector<double>& y, in
   Eigen::VectorXd c(L);
   for (int k = 0; k < L; ++k) c[k] = fft.time()[k] * scale;
 
+  SdrResult out;
   Eigen::MatrixXd G(L, L);
   for (int i = 0; i < L; ++i)
     for (int j = 0; j < L; ++j) G(i, j) = r[static_cast<size_t>(std::abs(i - j))];
-  // A general LU solve as mir_eval does (LAPACK gesv); least squares when a pivot is exactly 0.
+  // mir_eval solves G h = c by LU (LAPACK gesv). Where G is well conditioned the answer is the
+  // least-squares optimum and LU is used here too. Where it is numerically singular (a
+  // reference with a line spectrum or exact spectral zeros) an LU answer is rounding noise of
+  // huge norm that scores below the optimum; it shows as a residual far above rounding level,
+  // and then the minimum-norm least-squares solution is used (eigenvalues below 1e-13 of the
+  // largest dropped).
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(G);
-  bool singular = false;
-  for (int i = 0; i < L; ++i) singular = singular || lu.matrixLU()(i, i) == 0.0;
-  const Eigen::VectorXd h = singular ? Eigen::VectorXd(G.completeOrthogonalDecomposition().solve(c)) : Eigen::VectorXd(lu.solve(c));
+  Eigen::VectorXd h = lu.solve(c);
+  const double residual = (G * h - c).norm() / std::max(c.norm(), std::numeric_limits<double>::min());
+  if (!(residual < 1e-10) || !h.allFinite()) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(G);
+    const Eigen::VectorXd& lambda = eig.eigenvalues();
+    const double floor = 1e-13 * lambda.cwiseAbs().maxCoeff();
+    const Eigen::VectorXd proj = eig.eigenvectors().transpose() * c;
+    Eigen::VectorXd coef = Eigen::VectorXd::Zero(L);
+    for (int i = 0; i < L; ++i)
+      if (lambda[i] > floor) coef[i] = proj[i] / lambda[i];
+    h = eig.eigenvectors() * coef;
+    out.solver = "eigen-pinv";
+  }
 
   // s_target = h * s (full convolution, length n + L - 1).
   std::fill(fft.time(), fft.time() + nfft, 0.0);
@@ -73,7 +89,6 @@ SdrResult compute(const std::vector<double>& s, const std::vector<double>& y, in
   fft.forward();
   for (size_t i = 0; i < bins; ++i) fft.freq()[i] *= S[i];
   fft.inverse();
-  SdrResult out;
   for (size_t t = 0; t < padded; ++t) {
     const double target = fft.time()[t] * scale;
     const double e = (t < n ? y[t] : 0.0) - target;

@@ -12,6 +12,9 @@ struct SdrResult {
   double sdr_db = 0.0;          // 10 log10(|s_target|^2 / |e|^2); +inf when e is exactly 0
   double target_energy = 0.0;   // |s_target|^2
   double error_energy = 0.0;    // |e|^2
+  // "lu" (as mir_eval) or "eigen-pinv" when the reference's Gram matrix is numerically
+  // singular (LU residual above 1e-10), where mir_eval's answer is rounding noise.
+  const char* solver = "lu";
 };
 
 // reference and estimate must have the same length; neither may be all zero (mir_eval rejects

@@ -1,0 +1,135 @@
+// masa eval (--scene DIR | --preset NAME) [--sets A,B,C] [--window last:30] [--json] [--out DIR]
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+#include "command_registry.hpp"
+#include "masa/runtime/agent.hpp"
+#include "offline_run.hpp"
+#include "scene_eval.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using masa::rt::ConfigError;
+
+std::vector<std::string> split_sets(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  if (out.empty()) throw ConfigError("--sets " + text + ": expected a comma-separated list of set names or YAML paths");
+  return out;
+}
+
+// Removes a directory on scope exit unless told to keep it.
+struct ScratchDir {
+  fs::path path;
+  bool keep = false;
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!keep && !path.empty()) fs::remove_all(path, ec);
+  }
+};
+
+fs::path fresh_temp_dir() {
+  std::random_device rd;
+  for (int i = 0; i < 100; ++i) {
+    const fs::path p = fs::temp_directory_path() / ("masa-eval-" + std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000));
+    std::error_code ec;
+    if (fs::create_directory(p, ec)) return p;
+  }
+  throw ConfigError(fs::temp_directory_path().string() + ": cannot create a temporary directory");
+}
+
+// --preset: the scene comes from `masa sim`, when this build has it.
+fs::path simulate_preset(const std::string& preset, const fs::path& dest) {
+  const auto& cmds = masa::cli::commands();
+  const bool have_sim = std::any_of(cmds.begin(), cmds.end(), [](const auto& c) { return c.name == "sim"; });
+  if (!have_sim)
+    throw ConfigError("--preset " + preset + ": this build has no `masa sim` (libs/sim); make the scene elsewhere and pass --scene DIR");
+  const std::string out = dest.string();
+  const char* argv[] = {"masa", "sim", "--preset", preset.c_str(), "--out", out.c_str()};
+  std::fprintf(stderr, "eval: simulating preset %s into %s\n", preset.c_str(), out.c_str());
+  const int rc = masa::cli::run_cli(6, argv);
+  if (rc != 0) throw ConfigError("--preset " + preset + ": `masa sim --preset " + preset + "` failed (exit " + std::to_string(rc) + ")");
+  return dest;
+}
+
+std::function<int()> add_eval(CLI::App& app) {
+  struct Options {
+    fs::path scene, out;
+    std::string preset, sets = "Linear,FrequencySelection,DOACorrection", window = "last:30";
+    bool json = false, no_pesq = false, overwrite = false;
+  };
+  auto o = std::make_shared<Options>();
+  auto* scene_opt = app.add_option("--scene", o->scene, "scene directory (docs/scene_format.md), e.g. from `masa sim`");
+  auto* preset = app.add_option("--preset", o->preset, "simulate this `masa sim` preset first and evaluate on it");
+  scene_opt->excludes(preset);
+  preset->excludes(scene_opt);
+  app.add_option("--sets", o->sets, "comma-separated agent sets (names in configs/sets/ or YAML paths)")->capture_default_str();
+  app.add_option("--window", o->window, "scored time span: all, last:SECONDS, first:SECONDS or FROM:TO")->capture_default_str();
+  app.add_option("-o,--out", o->out, "keep the runs and write table.md / table.json here (default: a temporary directory, removed)");
+  app.add_flag("--overwrite", o->overwrite, "replace an existing --out directory");
+  app.add_flag("--json", o->json, "print the table as JSON instead of Markdown");
+  app.add_flag("--no-pesq", o->no_pesq, "skip the external PESQ backend");
+  app.footer(
+      "Each set runs on SCENE/mixture.wav with the offline executor. Its /jackaudio_filtered stream is compared with the "
+      "target's 16 kHz reverberant image at mic0, shifted by the set's declared audio-path latency (sum of the agents' "
+      "latency_samples from input to /jackaudio_filtered); /theta is scored against the target's azimuth over the window.");
+  // Checked while parsing, so a missing scene is a usage error (exit 2).
+  app.callback([o] {
+    if (o->scene.empty() && o->preset.empty()) throw CLI::RequiredError("--scene DIR or --preset NAME");
+  });
+  return [o] {
+    const auto sets = split_sets(o->sets);
+    const auto window = masa::cli::parse_window(o->window);
+    ScratchDir scratch;
+    fs::path work;
+    if (o->out.empty()) {
+      scratch.path = fresh_temp_dir();
+      work = scratch.path;
+    } else {
+      masa::cli::check_destination(o->out, o->overwrite);
+      if (fs::exists(o->out)) fs::remove_all(o->out);
+      fs::create_directories(o->out);
+      work = o->out;
+    }
+    const fs::path scene_dir = o->preset.empty() ? o->scene : simulate_preset(o->preset, work / "scene");
+    const auto scene = masa::cli::load_scene(scene_dir);
+    std::vector<masa::cli::SetScore> rows;
+    for (const auto& set : sets) {
+      masa::cli::OfflineRunRequest req;
+      req.set = set;
+      req.input = scene_dir / "mixture.wav";
+      req.out = work / "runs" / fs::path(set).stem();
+      req.overwrite = true;
+      std::fprintf(stderr, "eval: running %s on %s\n", set.c_str(), req.input.string().c_str());
+      masa::cli::run_offline(req);
+      rows.push_back(masa::cli::score_run(scene, req.out, window, !o->no_pesq));
+      for (const auto& n : rows.back().notices) std::fprintf(stderr, "notice: %s\n", n.c_str());
+    }
+    const std::string md = masa::cli::eval_markdown(rows, scene, window);
+    const nlohmann::json js = masa::cli::eval_json(rows, scene, window);
+    if (!o->out.empty()) {
+      std::ofstream(o->out / "table.md") << md;
+      std::ofstream(o->out / "table.json") << js.dump(2) << "\n";
+    }
+    if (o->json)
+      std::cout << js.dump(2) << "\n";
+    else
+      std::cout << md;
+    return masa::cli::kExitOk;
+  };
+}
+
+}  // namespace
+
+MASA_REGISTER_COMMAND("eval", "run agent sets on a scene and print the paper's table (DOA error, STOI, PESQ, SDR, ESTOI, SI-SDR)",
+                      add_eval)

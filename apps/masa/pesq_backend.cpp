@@ -1,0 +1,232 @@
+#include "pesq_backend.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "masa/dsp/resampler.hpp"
+
+namespace masa::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Captured {
+  int status = -1;
+  std::string output;
+};
+
+// Runs a shell command line, capturing stdout and stderr together.
+Captured run_captured(const std::string& command) {
+  Captured c;
+  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+  if (p == nullptr) return c;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) c.output.append(buf.data(), n);
+  const int st = ::pclose(p);
+  c.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return c;
+}
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char ch : s) {
+    if (ch == '\'') q += "'\\''";
+    else q += ch;
+  }
+  return q + "'";
+}
+
+std::string last_line(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+// An executable named `name` on PATH, or "".
+std::string find_on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return {};
+  std::istringstream in(path);
+  std::string dir;
+  while (std::getline(in, dir, ':')) {
+    if (dir.empty()) continue;
+    const fs::path candidate = fs::path(dir) / name;
+    std::error_code ec;
+    if (fs::is_regular_file(candidate, ec) && ::access(candidate.c_str(), X_OK) == 0) return candidate.string();
+  }
+  return {};
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::random_device rd;
+    for (int i = 0; i < 100 && path.empty(); ++i) {
+      fs::path p = fs::temp_directory_path() / ("masa-pesq-" + std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000));
+      std::error_code ec;
+      if (fs::create_directory(p, ec)) path = p;
+    }
+  }
+  ~TempDir() {
+    std::error_code ec;
+    if (!path.empty()) fs::remove_all(path, ec);
+  }
+};
+
+void write_raw_f32(const fs::path& p, const std::vector<float>& x) {
+  std::ofstream out(p, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(x.data()), static_cast<std::streamsize>(x.size() * sizeof(float)));
+}
+
+// 16-bit PCM WAV with the canonical 44-byte header (what the ITU program reads).
+void write_pcm16_wav(const fs::path& p, const std::vector<float>& x, int rate) {
+  std::ofstream out(p, std::ios::binary);
+  auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
+  auto u16 = [&](uint16_t v) { out.write(reinterpret_cast<const char*>(&v), 2); };
+  const uint32_t bytes = static_cast<uint32_t>(x.size() * 2);
+  out.write("RIFF", 4);
+  u32(36 + bytes);
+  out.write("WAVEfmt ", 8);
+  u32(16);
+  u16(1);
+  u16(1);
+  u32(static_cast<uint32_t>(rate));
+  u32(static_cast<uint32_t>(rate) * 2);
+  u16(2);
+  u16(16);
+  out.write("data", 4);
+  u32(bytes);
+  for (float v : x) {
+    const double s = std::round(std::max(-1.0, std::min(1.0, static_cast<double>(v))) * 32767.0);
+    u16(static_cast<uint16_t>(static_cast<int16_t>(s)));
+  }
+}
+
+bool parse_number(const std::string& text, double& value) {
+  char* end = nullptr;
+  value = std::strtod(text.c_str(), &end);
+  return end != text.c_str() && std::isfinite(value);
+}
+
+PesqOutcome via_python(const std::string& python, const std::vector<float>& ref, const std::vector<float>& deg, int rate,
+                       const std::string& mode) {
+  PesqOutcome o;
+  o.mode = mode;
+  o.backend = "python:pesq";
+  TempDir tmp;
+  if (tmp.path.empty()) {
+    o.reason = "cannot create a temporary directory for the PESQ backend";
+    return o;
+  }
+  write_raw_f32(tmp.path / "ref.f32", ref);
+  write_raw_f32(tmp.path / "deg.f32", deg);
+  const std::string script =
+      "import sys, numpy as np; from pesq import pesq; "
+      "r = np.fromfile(sys.argv[1], dtype=np.float32).astype(np.float64); "
+      "d = np.fromfile(sys.argv[2], dtype=np.float32).astype(np.float64); "
+      "print(repr(float(pesq(int(sys.argv[3]), r, d, sys.argv[4]))))";
+  const Captured c = run_captured(quoted(python) + " -c " + quoted(script) + " " + quoted((tmp.path / "ref.f32").string()) + " " +
+                                  quoted((tmp.path / "deg.f32").string()) + " " + std::to_string(rate) + " " + mode);
+  double v = 0;
+  if (c.status == 0 && parse_number(last_line(c.output), v)) {
+    o.available = true;
+    o.mos_lqo = v;
+  } else {
+    o.reason = "Python pesq module failed: " + last_line(c.output);
+  }
+  return o;
+}
+
+PesqOutcome via_command(const std::string& command, const std::vector<float>& ref, const std::vector<float>& deg, int rate,
+                        const std::string& mode) {
+  PesqOutcome o;
+  o.mode = mode;
+  o.backend = command;
+  TempDir tmp;
+  if (tmp.path.empty()) {
+    o.reason = "cannot create a temporary directory for the PESQ backend";
+    return o;
+  }
+  write_pcm16_wav(tmp.path / "ref.wav", ref, rate);
+  write_pcm16_wav(tmp.path / "deg.wav", deg, rate);
+  // The ITU program writes its result file into the working directory: run it in the temp dir.
+  const Captured c = run_captured("cd " + quoted(tmp.path.string()) + " && " + quoted(command) + " +" + std::to_string(rate) +
+                                  (mode == "wb" ? " +wb" : "") + " ref.wav deg.wav");
+  // "P.862 Prediction (Raw MOS, MOS-LQO):  = 2.345   2.123" (nb) or
+  // "P.862.2 Prediction (MOS-LQO):  = 2.123" (wb): the last number is MOS-LQO.
+  std::istringstream in(c.output);
+  std::string line;
+  bool found = false;
+  double v = 0;
+  while (std::getline(in, line)) {
+    const auto eq = line.find('=');
+    if (line.find("Prediction") == std::string::npos || eq == std::string::npos) continue;
+    std::istringstream nums(line.substr(eq + 1));
+    std::string tok;
+    while (nums >> tok) found = parse_number(tok, v) || found;
+  }
+  if (c.status == 0 && found) {
+    o.available = true;
+    o.mos_lqo = v;
+  } else {
+    o.reason = command + " gave no PESQ prediction: " + last_line(c.output);
+  }
+  return o;
+}
+
+}  // namespace
+
+PesqOutcome pesq_external(const std::vector<float>& ref_in, const std::vector<float>& deg_in, int rate) {
+  const char* sel_env = std::getenv("MASA_PESQ");
+  const std::string sel = sel_env ? sel_env : "auto";
+  PesqOutcome none;
+  if (sel == "off") {
+    none.reason = "disabled (MASA_PESQ=off)";
+    return none;
+  }
+  std::vector<float> ref = ref_in, deg = deg_in;
+  int r = rate;
+  if (rate != 8000 && rate != 16000) {
+    ref = dsp::resample(ref_in, rate, 16000);
+    deg = dsp::resample(deg_in, rate, 16000);
+    r = 16000;
+  }
+  const std::string mode = r == 16000 ? "wb" : "nb";
+  if (static_cast<double>(ref.size()) < 0.25 * r) {
+    none.reason = "signals shorter than 0.25 s (PESQ needs more)";
+    return none;
+  }
+  const char* py_env = std::getenv("MASA_PESQ_PYTHON");
+  const std::string python = py_env ? py_env : "python3";
+  if (sel == "auto" || sel == "python") {
+    if (run_captured(quoted(python) + " -c 'import pesq, numpy'").status == 0) return via_python(python, ref, deg, r, mode);
+    if (sel == "python") {
+      none.reason = "Python's pesq module is not installed (" + python + " -c 'import pesq' failed)";
+      return none;
+    }
+  }
+  if (sel == "auto" || sel == "command") {
+    const std::string cmd = find_on_path("pesq");
+    if (!cmd.empty()) return via_command(cmd, ref, deg, r, mode);
+  }
+  none.reason = sel == "command" ? "no `pesq` command on PATH"
+                                 : (sel == "auto" ? "no backend: neither Python's pesq module nor a `pesq` command was found"
+                                                  : "unknown MASA_PESQ value '" + sel + "' (auto, python, command or off)");
+  return none;
+}
+
+}  // namespace masa::cli

@@ -1,0 +1,26 @@
+#pragma once
+// PESQ through an external backend. The ITU-T P.862 reference code may not be ported or
+// altered (its licence), so masa never computes PESQ itself: it calls Python's `pesq` module
+// (pip package "pesq") or a `pesq` command (the ITU reference program: pesq +RATE [+wb] REF DEG)
+// when one is installed, and otherwise reports PESQ as unavailable.
+//
+// MASA_PESQ selects the backend: "auto" (default: python module, then command), "python",
+// "command", or "off". MASA_PESQ_PYTHON names the interpreter (default python3).
+#include <string>
+#include <vector>
+
+namespace masa::cli {
+
+struct PesqOutcome {
+  bool available = false;
+  double mos_lqo = 0.0;  // P.862.2 (wb, 16 kHz) or P.862.1 (nb, 8 kHz) MOS-LQO
+  std::string mode;      // "wb" or "nb"
+  std::string backend;   // "python:pesq" or the command's path
+  std::string reason;    // why it is unavailable
+};
+
+// ref and deg: mono, same length, at `rate` (8000 → nb, 16000 → wb; other rates are resampled
+// to 16 kHz here).
+PesqOutcome pesq_external(const std::vector<float>& ref, const std::vector<float>& deg, int rate);
+
+}  // namespace masa::cli

@@ -1,0 +1,70 @@
+#pragma once
+// `masa eval` as functions: run agent sets on a scene directory (docs/scene_format.md) with the
+// offline executor and score each run against the scene's truth — the paper's table.
+//
+// Scoring one run (RUN = the run directory written by run_offline):
+//   enhanced  RUN/topics/jackaudio_filtered.wav (16 kHz, the /jackaudio_filtered stream)
+//   reference SCENE/refs/<target id>.image.16k.wav (the target's reverberant image at mic0)
+//   latency   D48 = the longest sum of manifest set.agents[].latency_samples along the audio
+//             path into /jackaudio_filtered: an agent's audio predecessors are the agents that
+//             publish a JackAudio topic it subscribes to and the agents whose audio outputs feed
+//             its inputs (set file `audio:` edges); `input` and message topics (/theta, …) add
+//             nothing. D16 = round(D48 / 3) samples at 16 kHz.
+//   alignment reference sample n is compared with enhanced sample n + D16.
+//   window    [t0, t1) in scene time; speech metrics on reference samples [t0·16k, t1·16k)
+//             (cut short where the enhanced stream ends), DOA error of /theta (held between
+//             messages, stamped with their publication time) against the target's truth azimuth
+//             on a 1 ms grid over the same window.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "masa/metrics/doa_error.hpp"
+#include "metric_report.hpp"
+
+namespace masa::cli {
+
+struct EvalWindow {
+  enum class Kind { All, Last, First, Range } kind = Kind::All;
+  double a = 0, b = 0;  // Last/First: a = seconds; Range: [a, b)
+  std::string text = "all";
+};
+// "all", "last:30", "first:10", "from:to" (seconds). Throws ConfigError naming --window.
+EvalWindow parse_window(const std::string& text);
+
+struct Scene {
+  std::filesystem::path dir;
+  nlohmann::json truth;
+  double duration_s = 0;  // mixture length
+  std::string target_id;
+  std::vector<metrics::TimedAngle> target_azimuth;
+  std::vector<float> target_image_16k;
+};
+// Reads truth.json, the mixture's header and the target's 16 kHz image. Throws ConfigError
+// naming the file and field.
+Scene load_scene(const std::filesystem::path& dir);
+
+// D48 of the doc comment above, from the manifest (and the set file for audio edges).
+int64_t audio_path_latency(const nlohmann::json& manifest, const std::filesystem::path& set_source);
+
+struct SetScore {
+  std::string set;
+  std::filesystem::path run_dir;
+  int64_t latency_48k = 0, latency_16k = 0;
+  double t0 = 0, t1 = 0;  // the window used for the speech metrics (may end early)
+  std::optional<metrics::DoaErrorResult> doa;  // empty when the run published no /theta
+  MetricValues speech;
+  std::vector<std::string> notices;
+};
+
+// Scores one finished run directory against the scene.
+SetScore score_run(const Scene& scene, const std::filesystem::path& run_dir, const EvalWindow& window, bool with_pesq);
+
+// The table: Markdown and JSON.
+std::string eval_markdown(const std::vector<SetScore>& rows, const Scene& scene, const EvalWindow& window);
+nlohmann::json eval_json(const std::vector<SetScore>& rows, const Scene& scene, const EvalWindow& window);
+
+}  // namespace masa::cli
