@@ -253,3 +253,44 @@ audio:
   EXPECT_GE(counter(*bf, "steering_updates")->value(), 6u);
   EXPECT_EQ(g.find_topic("/jackaudiostereo")->published(), 2u);
 }
+
+// Arrays of 2 to 16 mics work through the agent (a steered source comes out as mic0); 17 mics
+// is refused with the limit named.
+TEST(BeamformAgents, ArraysOfTwoToSixteenMics) {
+  auto circle = [](int M) {
+    masa::ArrayGeometry a;
+    a.name = "circle" + std::to_string(M);
+    a.mics.push_back({0.0, 0.0, 0.0});
+    for (int m = 1; m < M; ++m) {
+      const double phi = 2 * M_PI * (m - 1) / (M - 1);
+      a.mics.push_back({0.1 * std::cos(phi), 0.1 * std::sin(phi), 0.0});
+    }
+    return a;
+  };
+  std::mt19937 rng(5);
+  std::normal_distribution<float> g(0.0f, 0.1f);
+  std::vector<float> s(1024 * 12);
+  for (float& v : s) v = g(rng);
+  s = masa::test::band_limited(s, 48000.0, 100.0, 5000.0);  // inside MVDR's 50-6000 Hz
+  for (int M : {2, 16}) {
+    const auto a = circle(M);
+    auto mics = masa::test::far_field(a, s, -35.0);
+    for (auto& x : mics) x.resize(s.size());
+    for (const char* type : {"beamformphasemix", "beamformmvdr"}) {
+      AgentDriver d(type, M, &a, {{"initial_doa", "-35"}, {"mag_threshold", "0"}});
+      const auto out = d.run(mics)[0];
+      std::vector<float> ref(out.size(), 0.0f);
+      std::copy_n(mics[0].begin(), out.size() - 1024, ref.begin() + 1024);
+      const double err = masa::test::error_db(std::span(out).subspan(4096), std::span(ref).subspan(4096));
+      EXPECT_LT(err, -45.0) << M << " mics " << type;
+      EXPECT_EQ(d.stamps.size(), 3u) << M << " mics " << type;
+    }
+  }
+  const auto big = circle(17);
+  try {
+    AgentDriver d("beamformphase", 17, &big);
+    FAIL() << "17 mics accepted";
+  } catch (const masa::rt::ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("17 mics; at most 16"));
+  }
+}
