@@ -13,3 +13,11 @@ masa_test(demucs_alloc_tests
   SOURCES test_demucs_allocation.cpp
   DEPS masa::agents masa::enhancement
   LABELS unit)
+
+# masa convert-demucs end to end (exit codes, messages, the written file).
+masa_test(convert_demucs_cli_tests
+  SOURCES test_convert_cli.cpp
+  DEPS masa::enhancement
+  LABELS integration)
+target_compile_definitions(convert_demucs_cli_tests PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
+add_dependencies(convert_demucs_cli_tests masa)

@@ -10,8 +10,13 @@
 namespace {
 std::atomic<bool> alloc_counting{false};
 std::atomic<long> alloc_count{0};
+// MASA_ALLOC_TRAP=1 stops at the first counted allocation (run under gdb to see who allocates).
 inline void note_alloc() {
-  if (alloc_counting.load(std::memory_order_relaxed)) alloc_count.fetch_add(1, std::memory_order_relaxed);
+  if (alloc_counting.load(std::memory_order_relaxed)) {
+    alloc_count.fetch_add(1, std::memory_order_relaxed);
+    static const bool trap = std::getenv("MASA_ALLOC_TRAP") != nullptr;
+    if (trap) __builtin_trap();
+  }
 }
 }  // namespace
 

@@ -1,0 +1,245 @@
+#pragma once
+// Shared adapter of the demucs and demucsmix agents (specs/models.md §2). 16 kHz audio arrives in
+// /jackaudio messages (mono) or /jackaudiostereo ([target, interference] interleaved); it is cut
+// into blocks of input_length seconds; each full block is enhanced by one offline pass of the
+// model (no state carried between blocks, as the reference runs it) right inside the message
+// callback — the offline executor is single-threaded, and the pass allocates nothing. Output is
+// the input delayed by exactly one block, published on /jackaudio_filtered in message_frames-sample
+// messages, one per input message's worth of audio, each stamped with the sample clock of the
+// input audio it came from.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "masa/enhancement/demucs.hpp"
+#include "masa/messages/messages.hpp"
+#include "masa/nn/safetensors.hpp"
+#include "masa/runtime/registry.hpp"
+
+namespace masa::agents {
+
+class DemucsAgentBase : public rt::Agent {
+ public:
+  static constexpr int kRate = 16000;
+  static constexpr int64_t kClockPerSample = msg::kSampleClockRate / kRate;  // 3
+
+  explicit DemucsAgentBase(bool mix) : mix_(mix) {}
+
+  void declare(rt::Declaration& d) override {
+    d.doc(mix_ ? "DemucsMix speech enhancement: target and interference estimates from /jackaudiostereo in, "
+                 "enhanced target on /jackaudio_filtered (16 kHz)."
+               : "Causal Demucs speech enhancement: /jackaudio in, enhanced speech on /jackaudio_filtered (16 kHz).");
+    d.latency_doc("one input block (input_length s): the output is the input delayed by exactly one block");
+    const char* in_topic = mix_ ? "/jackaudiostereo" : "/jackaudio";
+    d.subscribe<msg::JackAudio>(in_topic,
+                                mix_ ? "16 kHz [target, interference] interleaved" : "16 kHz mono beamformer output",
+                                [this](const msg::JackAudio& m, const rt::MessageInfo&) { on_audio(m); });
+    pub_ = &d.publisher<msg::JackAudio>("/jackaudio_filtered",
+                                        "16 kHz enhanced speech, message_frames samples; stamp = input sample clock");
+    d.param("input_length", &input_length_, "length of the block the model enhances at once (t_i)")
+        .unit("s")
+        .range(0.064, 1.024);
+    d.param("model", &model_,
+            mix_ ? "safetensors weight file of a DemucsMix (architecture demucsmix); relative paths are under the "
+                   "data directory"
+                 : "safetensors weight file of a Demucs (architecture demucs); relative paths are under the data "
+                   "directory");
+    d.param("message_frames", &message_frames_, "samples per /jackaudio_filtered message").range(16, 4096);
+    bad_input_ = &d.warning("bad_input", "non-finite input samples were replaced by zeros");
+    odd_stereo_ = &d.warning("odd_stereo", "a /jackaudiostereo message had an odd number of values; dropped");
+    blocks_ = &d.counter("blocks", "blocks enhanced");
+  }
+
+  void configure(const rt::ConfigureContext& ctx) override {
+    const std::filesystem::path path = ctx.resolve(model_);
+    const char* arch = mix_ ? enhancement::kArchDemucsMix : enhancement::kArchDemucs;
+    if (!std::filesystem::exists(path)) {
+      throw rt::ConfigError(
+          std::string(mix_ ? "demucsmix" : "demucs") + ": weight file " + path.string() +
+          " (parameter model) does not exist. It needs a safetensors file of architecture '" + arch +
+          "' at 16 kHz: train one (masa-train, the training issue) or convert an official denoiser checkpoint with "
+          "'masa convert-demucs dns48.th " + model_ + "' (see docs/models.md), or set model to its path.");
+    }
+    try {
+      const auto st = nn::SafeTensors::load(path);
+      const std::string& a = st.meta("architecture");
+      if (a != arch) {
+        throw rt::ConfigError(path.string() + " (parameter model): architecture '" + a + "', this agent needs '" +
+                              arch + "'");
+      }
+      if (mix_) {
+        mix_weights_ = std::make_unique<enhancement::DemucsMixWeights>(enhancement::DemucsMixWeights::load(st));
+      } else {
+        weights_ = std::make_unique<enhancement::DemucsWeights>(enhancement::DemucsWeights::load(st));
+      }
+    } catch (const nn::WeightError& e) {
+      throw rt::ConfigError(std::string("parameter model: ") + e.what());
+    } catch (const std::invalid_argument& e) {
+      throw rt::ConfigError(path.string() + " (parameter model): " + e.what());
+    }
+    const auto& cfg = mix_ ? mix_weights_->config : weights_->config;
+    if (cfg.sample_rate != kRate) {
+      throw rt::ConfigError(path.string() + " (parameter model): sample_rate " + std::to_string(cfg.sample_rate) +
+                            ", this agent runs at 16000");
+    }
+    if (!mix_ && (cfg.chin != 1 || cfg.chout != 1)) {
+      throw rt::ConfigError(path.string() + " (parameter model): the agent needs a mono model (chin = chout = 1)");
+    }
+    block_ = static_cast<int>(std::lround(input_length_ * kRate));
+    if (mix_) {
+      mix_model_.configure(*mix_weights_, block_);
+    } else {
+      model_runner_.configure(*weights_, block_);
+    }
+    in_target_.assign(static_cast<size_t>(block_), 0.0f);
+    in_interf_.assign(static_cast<size_t>(block_), 0.0f);
+    enhanced_.assign(static_cast<size_t>(block_), 0.0f);
+    // Output FIFO: what waits for its due time (under one block and one message) plus whatever
+    // blocks one input message completes (a message holds at most kMaxAudioSamples frames).
+    out_fifo_.assign(static_cast<size_t>(2 * block_ + message_frames_ + msg::kMaxAudioSamples), 0.0f);
+    stamps_.assign(kStampRing, Stamp{});
+    if (ctx.info) {
+      ctx.info(std::string(mix_ ? "demucsmix" : "demucs") + ": " + path.string() + " (H=" + std::to_string(cfg.hidden) +
+               ", depth " + std::to_string(cfg.depth) + ", resample " + std::to_string(cfg.resample) + "), blocks of " +
+               std::to_string(block_) + " samples");
+    }
+    reset();
+  }
+
+  void activate() override { reset(); }
+
+  int64_t latency_samples() const override { return static_cast<int64_t>(block_) * kClockPerSample; }
+
+ private:
+  struct Stamp {
+    int64_t first_sample = -1;  // stream index (16 kHz) of the message's first sample
+    int64_t clock = 0;          // its header stamp on the 48 kHz sample clock
+  };
+  static constexpr size_t kStampRing = 4096;
+
+  void reset() {
+    filled_ = 0;
+    received_ = 0;
+    published_ = 0;
+    out_count_ = 0;
+    blocks_done_ = 0;
+    running_var_ = 0.0;
+    stamp_head_ = 0;
+    for (auto& s : stamps_) s = Stamp{};
+  }
+
+  void on_audio(const msg::JackAudio& m) {
+    const size_t values = m.data.size();
+    const size_t ch = mix_ ? 2 : 1;
+    if (values % ch != 0) {
+      odd_stereo_->raise();
+      return;
+    }
+    const size_t frames = values / ch;
+    if (frames == 0) return;
+    stamps_[stamp_head_ % kStampRing] = Stamp{received_, msg::time_to_sample_clock(m.header.stamp)};
+    ++stamp_head_;
+    const float* d = m.data.data();
+    bool bad = false;
+    for (size_t i = 0; i < frames; ++i) {
+      float t = d[i * ch];
+      float q = mix_ ? d[i * ch + 1] : 0.0f;
+      if (!std::isfinite(t) || !std::isfinite(q)) {
+        bad = true;
+        t = std::isfinite(t) ? t : 0.0f;
+        q = std::isfinite(q) ? q : 0.0f;
+      }
+      in_target_[static_cast<size_t>(filled_)] = t;
+      in_interf_[static_cast<size_t>(filled_)] = q;
+      ++filled_;
+      ++received_;
+      if (filled_ == block_) enhance_block();
+    }
+    if (bad) bad_input_->raise();
+    publish_ready();
+  }
+
+  // The reference's outer normalisation: a running mean over blocks of the block power
+  // (var ← v/n + (1 − 1/n)·var) divides the target block by floor + √var; the output is
+  // multiplied back by the same factor. The model then applies its own per-block std.
+  void enhance_block() {
+    double v = 0.0;
+    for (float x : in_target_) v += static_cast<double>(x) * x;
+    v /= block_;
+    ++blocks_done_;
+    const double n = static_cast<double>(blocks_done_);
+    running_var_ = v / n + (1.0 - 1.0 / n) * running_var_;
+    const float scale = static_cast<float>(kFloor + std::sqrt(running_var_));
+    for (auto& x : in_target_) x /= scale;
+    if (mix_) {
+      mix_model_.process(in_target_, in_interf_, enhanced_, {});
+    } else {
+      model_runner_.process(in_target_, enhanced_);
+    }
+    float* dst = out_fifo_.data() + out_count_;
+    for (int i = 0; i < block_; ++i) dst[i] = enhanced_[static_cast<size_t>(i)] * scale;
+    out_count_ += block_;
+    filled_ = 0;
+    blocks_->add();
+  }
+
+  // Output sample j is due once input sample j + block has arrived (one block of delay).
+  void publish_ready() {
+    const size_t mf = static_cast<size_t>(message_frames_);
+    while (static_cast<size_t>(out_count_) >= mf && published_ + static_cast<int64_t>(mf) + block_ <= received_) {
+      message_.data.assign(std::span<const float>(out_fifo_.data(), mf));
+      message_.size = static_cast<uint16_t>(mf);
+      message_.header.stamp = msg::sample_clock_to_time(clock_of(published_));
+      pub_->publish(message_);
+      published_ += static_cast<int64_t>(mf);
+      out_count_ -= static_cast<int>(mf);
+      std::copy(out_fifo_.begin() + static_cast<std::ptrdiff_t>(mf),
+                out_fifo_.begin() + static_cast<std::ptrdiff_t>(mf) + out_count_, out_fifo_.begin());
+    }
+  }
+
+  // Sample clock of stream sample p, from the stamp of the input message that carried it.
+  int64_t clock_of(int64_t p) const {
+    const size_t n = std::min(stamp_head_, kStampRing);
+    for (size_t k = 1; k <= n; ++k) {
+      const Stamp& s = stamps_[(stamp_head_ - k) % kStampRing];
+      if (s.first_sample <= p) return s.clock + (p - s.first_sample) * kClockPerSample;
+    }
+    const Stamp& oldest = stamps_[(stamp_head_ - n) % kStampRing];
+    return oldest.clock + (p - oldest.first_sample) * kClockPerSample;
+  }
+
+  static constexpr double kFloor = 1e-3;
+
+  bool mix_;
+  double input_length_ = 0.512;
+  std::string model_ = "models/demucs-small.safetensors";
+  int message_frames_ = 1024;
+  rt::Publisher<msg::JackAudio>* pub_ = nullptr;
+  rt::Warning* bad_input_ = nullptr;
+  rt::Warning* odd_stereo_ = nullptr;
+  rt::Counter* blocks_ = nullptr;
+
+  std::unique_ptr<enhancement::DemucsWeights> weights_;
+  std::unique_ptr<enhancement::DemucsMixWeights> mix_weights_;
+  enhancement::Demucs model_runner_;
+  enhancement::DemucsMix mix_model_;
+
+  int block_ = 8192;
+  std::vector<float> in_target_, in_interf_, enhanced_, out_fifo_;
+  int filled_ = 0, out_count_ = 0;
+  int64_t received_ = 0, published_ = 0, blocks_done_ = 0;
+  double running_var_ = 0.0;
+  std::vector<Stamp> stamps_;
+  size_t stamp_head_ = 0;
+  msg::JackAudio message_;
+
+ protected:
+  void set_default_model(std::string m) { model_ = std::move(m); }
+};
+
+}  // namespace masa::agents

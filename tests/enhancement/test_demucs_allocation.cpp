@@ -1,0 +1,41 @@
+// The agents' message callbacks — including the model pass over each completed block — allocate
+// nothing in steady state (operator new and malloc counted).
+#include <gtest/gtest.h>
+
+#include "../nn/alloc_counter.inc"
+#include "agent_harness.hpp"
+
+using namespace masa;
+
+namespace {
+void run(const std::string& type, enhancement::DemucsConfig c) {
+  const bool mix = type == "demucsmix";
+  test::Harness h(type, 8);
+  h.set("model", test::write_model(type, type + "_alloc.safetensors", c).string());
+  h.set("input_length", "0.256");
+  h.configure();
+  const size_t ch = mix ? 2 : 1;
+  const auto x = test::test_signal(1024 * ch, 7);
+  msg::JackAudio m;
+  m.data.assign(std::span<const float>(x.data(), x.size()));
+  m.size = static_cast<uint16_t>(x.size());
+  for (int k = 0; k < 12; ++k) h.deliver(m);  // warm-up: three blocks, output flowing
+  alloc_count = 0;
+  alloc_counting = true;
+  for (int k = 0; k < 24; ++k) h.deliver(m);  // six more blocks
+  alloc_counting = false;
+  EXPECT_EQ(alloc_count.load(), 0) << type;
+  EXPECT_GE(h.sink.count, 30u) << type;
+}
+}  // namespace
+
+TEST(DemucsAllocation, CallbacksAllocateNothing) {
+  auto c = test::small_config();
+  c.hidden = 16;
+  run("demucs", c);
+  auto r4 = test::small_config();
+  r4.depth = 5;
+  r4.resample = 4;
+  run("demucs", r4);
+  run("demucsmix", test::small_config());
+}
