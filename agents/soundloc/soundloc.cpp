@@ -35,6 +35,12 @@ class SoundLoc : public rt::Agent {
             "how far the pairs may disagree with the fused DOA: each pair's delay error, as the turn causing it at broadside")
         .unit("deg")
         .range(0.5, 90.0);
+    d.param("near_field", &p_.near_field.enabled,
+            "fit azimuth and range to the pairs' delays (spherical wave), so the azimuth is the one seen from the array "
+            "origin; off: far-field fit (the direction from the array's centre)");
+    d.param("range_prior", &p_.near_field.prior_range_m, "near field: the source range the fit leans to when the delays say little")
+        .unit("m")
+        .range(0.3, 100.0);
     d.param("mask_range", &p_.mask_range_bins, "half-width of the notch around each /doafrequencies entry (1 bin = 23.4 Hz)")
         .unit("bins")
         .range(0, 64);
@@ -53,6 +59,9 @@ class SoundLoc : public rt::Agent {
     d.param("cluster_radius", &tp.cluster_radius_deg, "a DOA farther than this from every centroid is an outlier")
         .unit("deg")
         .range(1.0, 180.0);
+    d.param("max_silence", &tp.max_silence_s, "a cluster whose newest DOA is older than this dissolves (its track is held)")
+        .unit("s")
+        .range(0.05, 60.0);
     d.param("merge_distance", &tp.merge_distance_deg, "clusters closer than this merge").unit("deg").range(0.0, 90.0);
     d.param("hold_time", &tp.hold_time_s, "how long a track without a cluster keeps its id for a source that resumes nearby")
         .unit("s")

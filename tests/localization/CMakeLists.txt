@@ -13,3 +13,7 @@ masa_test(test_soundloc_allocation
   SOURCES test_soundloc_allocation.cpp far_field.cpp
   DEPS masa_agents masa::runtime masa::localization
   LABELS unit TIMEOUT 60)
+# Scores soundloc on scene directories from `masa sim` (docs/results/soundloc.md).
+add_executable(soundloc_eval soundloc_eval_main.cpp scene_eval.cpp)
+target_compile_options(soundloc_eval PRIVATE ${MASA_WARNINGS})
+target_link_libraries(soundloc_eval PRIVATE masa_agents masa::runtime masa::audio_io)

@@ -22,6 +22,12 @@ std::vector<float> tone_complex(double seconds, const std::vector<double>& freqs
 void add_far_field(std::vector<std::vector<float>>& mix, const ArrayGeometry& array, const std::vector<float>& source,
                    const std::function<double(double)>& azimuth_deg, double gain = 1.0);
 std::vector<std::vector<float>> far_field(const ArrayGeometry& array, const std::vector<float>& source, double azimuth_deg);
+// The same for a point source at `distance_m` from the array origin (spherical wave: exact
+// delays, no level differences), as a talker in a room is.
+void add_point_source(std::vector<std::vector<float>>& mix, const ArrayGeometry& array, const std::vector<float>& source,
+                      const std::function<double(double)>& azimuth_deg, double distance_m, double gain = 1.0);
+std::vector<std::vector<float>> point_source(const ArrayGeometry& array, const std::vector<float>& source, double azimuth_deg,
+                                             double distance_m);
 
 // Adds independent white noise of RMS `rms` to every channel.
 void add_sensor_noise(std::vector<std::vector<float>>& mix, double rms, uint32_t seed);

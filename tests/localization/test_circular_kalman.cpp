@@ -24,8 +24,10 @@ TEST(CircularKalman, SmoothsAStaticSourceAcrossTheWrap) {
 }
 
 TEST(CircularKalman, FollowsConstantAngularVelocityOnRealElapsedTime) {
+  // The reference's constants (sa2 = 1, r = 0.005): a fast turn on the circle is centripetal
+  // acceleration, which the process noise must allow.
   CircularKalman k;
-  k.init({}, 0.0, 0.0);
+  k.init({1.0, 0.005, 0.05}, 0.0, 0.0);
   // 30°/s, measured at irregular times.
   double t = 0.0;
   std::mt19937 rng(2);

@@ -64,6 +64,7 @@ TEST(DoaTracker, InterleavedSourcesGetStableIdsAndSizesAsConfidence) {
 TEST(DoaTracker, IdSurvivesAPauseShorterThanTheHoldTime) {
   TrackerParams p;
   p.hold_time_s = 3.0;
+  p.history_max_age_s = 1.5;
   DoaTracker t;
   t.configure(p);
   double time = 0.0;
@@ -93,8 +94,11 @@ TEST(DoaTracker, NeverMoreClustersThanMaxSources) {
 }
 
 TEST(DoaTracker, OutliersMakeNoTrack) {
+  // One DOA in ten anywhere on the circle, over a 1.5 s history.
+  TrackerParams p;
+  p.history_max_age_s = 1.5;
   DoaTracker t;
-  t.configure({});
+  t.configure(p);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-180.0, 180.0);
   int tracks = 0;
@@ -117,5 +121,5 @@ TEST(DoaTracker, KalmanFollowsAMovingSource) {
       worst = std::max(worst, angular_distance(active(t)[0]->azimuth_deg(), -60.0 + 20.0 * time));
     }
   }
-  EXPECT_LT(worst, 1.0);
+  EXPECT_LT(worst, 1.5);  // 20°/s, noise-free DOAs
 }

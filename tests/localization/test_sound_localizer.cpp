@@ -29,11 +29,11 @@ std::vector<TrackSlot> run(SoundLocalizer& loc, const std::vector<std::vector<fl
 
 TEST(SoundLocalizer, SingleSourceAt24AzimuthsWithin1Degree) {
   const auto g = test::aira3();
-  const auto src = test::bursty_noise(1.5, 0.3, 0.1, 0.05, 11, 0.05);
+  const auto src = test::bursty_noise(1.2, 0.3, 0.1, 0.05, 11, 0.05);
   for (double az = -180.0; az < 180.0; az += 15.0) {
     SoundLocalizer loc;
     loc.configure({}, g);
-    auto x = test::far_field(g, src, az);
+    auto x = test::point_source(g, src, az, 1.5);
     test::add_sensor_noise(x, 0.0005, 5);
     const auto tracks = run(loc, x);
     ASSERT_EQ(tracks.size(), 1u) << az;
@@ -58,8 +58,8 @@ TEST(SoundLocalizer, NonFiniteBlocksAreSkipped) {
 TEST(SoundLocalizer, TwoSimultaneousSources) {
   const auto g = test::aira3();
   std::vector<std::vector<float>> x;
-  test::add_far_field(x, g, test::bursty_noise(3.0, 0.25, 0.25, 0.05, 1), [](double) { return 45.0; });
-  test::add_far_field(x, g, test::bursty_noise(3.0, 0.25, 0.25, 0.05, 2, 0.25), [](double) { return -110.0; });
+  test::add_point_source(x, g, test::bursty_noise(3.0, 0.25, 0.25, 0.05, 1), [](double) { return 45.0; }, 1.5);
+  test::add_point_source(x, g, test::bursty_noise(3.0, 0.25, 0.25, 0.05, 2, 0.25), [](double) { return -110.0; }, 2.5);
   SoundLocalizer loc;
   loc.configure({}, g);
   const auto tracks = run(loc, x);

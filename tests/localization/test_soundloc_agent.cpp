@@ -47,7 +47,7 @@ TEST(SoundLocAgent, PublishesAFilteredTrackAndThetaEstAtMost5Hz) {
   OfflineExecutor exec(g);
   exec.set_observer(&rec);
   exec.start({});
-  auto x = test::far_field(test::aira3(), test::bursty_noise(3.0, 0.4, 0.1, 0.05, 4), 75.0);
+  auto x = test::point_source(test::aira3(), test::bursty_noise(3.0, 0.4, 0.1, 0.05, 4), 75.0, 1.2);
   test::add_sensor_noise(x, 0.0005, 9);
   exec.run(x);
   exec.stop();
@@ -64,7 +64,13 @@ TEST(SoundLocAgent, PublishesAFilteredTrackAndThetaEstAtMost5Hz) {
   const auto& d = rec.theta.back().second;
   ASSERT_EQ(d.size, 1);
   EXPECT_LT(angular_distance(d.doas[0], 75.0), 1.0);
-  EXPECT_EQ(d.confs[0], last.tracks[0].confidence);
+  // Same confidence as the track published at the same time.
+  for (const auto& s : rec.tracks) {
+    if (s.t == rec.theta.back().first) {
+      ASSERT_EQ(s.tracks.tracks.size(), 1u);
+      EXPECT_EQ(d.confs[0], s.tracks.tracks[0].confidence);
+    }
+  }
   // One id for the whole run.
   for (const auto& s : rec.tracks)
     for (const auto& t : s.tracks.tracks) EXPECT_EQ(t.id, last.tracks[0].id);
@@ -76,7 +82,7 @@ TEST(SoundLocAgent, WorksWithAnotherArrayFile) {
   OfflineExecutor exec(g);
   exec.set_observer(&rec);
   exec.start({});
-  exec.run(test::far_field(*g.array, test::bursty_noise(2.0, 0.4, 0.1, 0.05, 5), -140.0));
+  exec.run(test::point_source(*g.array, test::bursty_noise(2.0, 0.4, 0.1, 0.05, 5), -140.0, 3.0));
   exec.stop();
   ASSERT_FALSE(rec.tracks.empty());
   ASSERT_EQ(rec.tracks.back().tracks.tracks.size(), 1u);
@@ -122,13 +128,13 @@ TEST(SoundLocAgent, MaskedFrequenciesAreIgnoredInEveryChannel) {
   // masked at their frequencies, the track moves to the bursts.
   const auto arr = test::aira3();
   std::vector<std::vector<float>> x;
-  test::add_far_field(x, arr, test::bursty_noise(3.0, 0.3, 0.1, 0.02, 6), [](double) { return 30.0; });
+  test::add_point_source(x, arr, test::bursty_noise(3.0, 0.3, 0.1, 0.02, 6), [](double) { return 30.0; }, 1.5);
   auto horn = test::tone_complex(3.0, kHorn, 0.1);
   for (size_t n = 0; n < horn.size(); ++n) {  // honks: 0.6 s on, 0.4 s off
     const double t = std::fmod(static_cast<double>(n) / 48000.0, 1.0);
     horn[n] *= static_cast<float>(t < 0.6 ? std::min(1.0, std::min(t, 0.6 - t) / 0.02) : 0.0);
   }
-  test::add_far_field(x, arr, horn, [](double) { return -100.0; });
+  test::add_point_source(x, arr, horn, [](double) { return -100.0; }, 2.0);
   test::add_sensor_noise(x, 0.002, 7);
   for (bool masked : {false, true}) {
     Graph g = build_graph(parse_set(test::soundloc_set(), "t.yaml"), options(3));

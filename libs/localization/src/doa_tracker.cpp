@@ -73,7 +73,9 @@ void DoaTracker::add(double azimuth_deg, double t) {
 void DoaTracker::advance(double t) {
   const int before = count_;
   expire_history(t);
-  if (count_ != before) cluster(t);
+  bool stale = false;
+  for (const auto& s : slots_) stale |= s.state == TrackSlot::State::Active && t - s.newest_s > params_.max_silence_s;
+  if (count_ != before || stale) cluster(t);
   for (auto& s : slots_) {
     if (s.state == TrackSlot::State::Held && t - s.held_since_s > params_.hold_time_s) s.state = TrackSlot::State::Free;
   }
@@ -88,7 +90,8 @@ bool DoaTracker::assign() {
     for (size_t s = 0; s < slots_.size(); ++s) {
       if (slots_[s].state != TrackSlot::State::Active) continue;
       const double c = deg_to_rad(slots_[s].centroid_deg);
-      const double dot = ux_[i] * std::cos(c) + uy_[i] * std::sin(c);
+      const double f = deg_to_rad(slots_[s].azimuth_deg());
+      const double dot = std::max(ux_[i] * std::cos(c) + uy_[i] * std::sin(c), ux_[i] * std::cos(f) + uy_[i] * std::sin(f));
       if (dot >= best_dot) {
         best_dot = dot;
         best = static_cast<int>(s);
@@ -104,6 +107,7 @@ void DoaTracker::update_centroids() {
   std::fill(sx_.begin(), sx_.end(), 0.0);
   std::fill(sy_.begin(), sy_.end(), 0.0);
   std::fill(n_.begin(), n_.end(), 0);
+  for (auto& s : slots_) s.newest_s = -1e300;
   for (int k = 0; k < count_; ++k) {
     const size_t i = index(k);
     if (label_[i] < 0) continue;
@@ -111,6 +115,7 @@ void DoaTracker::update_centroids() {
     sx_[s] += ux_[i];
     sy_[s] += uy_[i];
     ++n_[s];
+    slots_[s].newest_s = std::max(slots_[s].newest_s, time_[i]);
   }
   for (size_t s = 0; s < slots_.size(); ++s) {
     if (slots_[s].state != TrackSlot::State::Active) continue;
@@ -145,7 +150,7 @@ bool DoaTracker::seed(double t) {
   int best = -1, best_n = 0;
   for (int k = 0; k < count_; ++k) {
     const size_t i = index(k);
-    if (label_[i] >= 0) continue;
+    if (label_[i] >= 0 || t - time_[i] > params_.max_silence_s) continue;  // seeds are recent
     int n = 0;
     for (int m = 0; m < count_; ++m) {
       const size_t j = index(m);
@@ -207,7 +212,8 @@ void DoaTracker::cluster(double t) {
     bool structure_changed = false;
     // Clusters too small to be a source dissolve.
     for (size_t s = 0; s < slots_.size(); ++s) {
-      if (slots_[s].state == TrackSlot::State::Active && slots_[s].size < params_.min_cluster_size) {
+      if (slots_[s].state == TrackSlot::State::Active &&
+          (slots_[s].size < params_.min_cluster_size || t - slots_[s].newest_s > params_.max_silence_s)) {
         hold(static_cast<int>(s), t);
         structure_changed = true;
       }

@@ -22,6 +22,10 @@ std::vector<MicPair> geometry_to_pairs(const ArrayGeometry& array, double sample
       p.baseline_deg = rad_to_deg(std::atan2(dy, dx));
       p.distance_m = d;
       p.max_lag = d * sample_rate / array.speed_of_sound;
+      p.ax = pa.x;
+      p.ay = pa.y;
+      p.bx = pb.x;
+      p.by = pb.y;
       pairs.push_back(p);
     }
   }
@@ -47,6 +51,15 @@ std::optional<std::string> check_array_for_azimuth(const ArrayGeometry& array) {
 
 double azimuth_to_lag(const MicPair& pair, double azimuth_deg, double sample_rate, double speed_of_sound) {
   return pair.distance_m * std::cos(deg_to_rad(azimuth_deg - pair.baseline_deg)) * sample_rate / speed_of_sound;
+}
+
+double source_to_lag(const MicPair& p, double azimuth_rad, double rho) {
+  // (|s-a|^2 - |s-b|^2) / (|s-a| + |s-b|), scaled by rho top and bottom so rho = 0 is exact.
+  const double ux = std::cos(azimuth_rad), uy = std::sin(azimuth_rad);
+  const double num = -2.0 * (ux * (p.ax - p.bx) + uy * (p.ay - p.by)) +
+                     rho * (p.ax * p.ax + p.ay * p.ay - p.bx * p.bx - p.by * p.by);
+  const double den = std::hypot(ux - rho * p.ax, uy - rho * p.ay) + std::hypot(ux - rho * p.bx, uy - rho * p.by);
+  return num / den * (p.max_lag / p.distance_m);
 }
 
 double lag_to_cosine(const MicPair& pair, double lag) { return std::clamp(lag / pair.max_lag, -1.0, 1.0); }

@@ -7,8 +7,10 @@
 
 namespace masa::localization {
 
-void PairLagsToDoa::configure(std::vector<MicPair> pairs) {
+void PairLagsToDoa::configure(std::vector<MicPair> pairs, const NearFieldParams& near) {
   pairs_ = std::move(pairs);
+  near_ = near;
+  lag_.assign(pairs_.size(), 0.0);
   cosine_.assign(pairs_.size(), 0.0);
   cand_.assign(2 * pairs_.size(), 0.0);
   weight_.assign(pairs_.size(), 0.0);
@@ -19,6 +21,7 @@ CoherentDoa PairLagsToDoa::operator()(std::span<const PairLag> lags, double thre
   const size_t n = std::min(lags.size(), pairs_.size());
   for (size_t p = 0; p < n; ++p) {
     cosine_[p] = lag_to_cosine(pairs_[p], lags[p].lag);
+    lag_[p] = lags[p].lag;
     lag_to_azimuths(pairs_[p], lags[p].lag, &cand_[2 * p]);
   }
   return solve(threshold_deg);
@@ -28,6 +31,7 @@ CoherentDoa PairLagsToDoa::from_lags(std::span<const double> lags, double thresh
   const size_t n = std::min(lags.size(), pairs_.size());
   for (size_t p = 0; p < n; ++p) {
     cosine_[p] = lag_to_cosine(pairs_[p], lags[p]);
+    lag_[p] = lags[p];
     lag_to_azimuths(pairs_[p], lags[p], &cand_[2 * p]);
   }
   return solve(threshold_deg);
@@ -65,9 +69,13 @@ CoherentDoa PairLagsToDoa::solve(double threshold_deg) {
       theta += step;
       if (std::abs(step) < 1e-7) break;
     }
+    // Each pair's delay error as the pair-angle error it implies at the fitted direction; the
+    // sensitivity is floored at that of 30° from end-fire.
     double worst = 0.0;
     for (size_t p = 0; p < np; ++p) {
-      worst = std::max(worst, std::abs(cosine_[p] - std::cos(theta - deg_to_rad(pairs_[p].baseline_deg))));
+      const double u = theta - deg_to_rad(pairs_[p].baseline_deg);
+      const double e = std::asin(std::min(1.0, std::abs(cosine_[p] - std::cos(u))));
+      worst = std::max(worst, e / std::max(std::abs(std::sin(u)), 0.5));
     }
     if (worst < best_worst) {
       best_worst = worst;
@@ -75,9 +83,44 @@ CoherentDoa PairLagsToDoa::solve(double threshold_deg) {
     }
   }
   best.azimuth_deg = wrap180(rad_to_deg(best_theta));
-  best.worst_deg = rad_to_deg(std::asin(std::min(best_worst, 1.0)));
+  best.far_field_deg = best.azimuth_deg;
+  best.worst_deg = rad_to_deg(best_worst);
   best.valid = best.worst_deg <= threshold_deg;
+  if (best.valid && near_.enabled) refine_near_field(best);
   return best;
+}
+
+void PairLagsToDoa::refine_near_field(CoherentDoa& doa) const {
+  const size_t np = pairs_.size();
+  const double rho0 = 1.0 / near_.prior_range_m;
+  const double rho_max = 1.0 / near_.min_range_m;
+  const double w_prior = (near_.lag_sigma * near_.lag_sigma) / (near_.prior_rho_sigma * near_.prior_rho_sigma);
+  double theta = deg_to_rad(doa.azimuth_deg), rho = rho0;
+  constexpr double h = 1e-5;
+  for (int it = 0; it < 8; ++it) {
+    // Normal equations of sum_p (lag_p - f_p)^2 + w_prior (rho - rho0)^2.
+    double a11 = 0, a12 = 0, a22 = w_prior, b1 = 0, b2 = -w_prior * (rho - rho0);
+    for (size_t p = 0; p < np; ++p) {
+      const double f = source_to_lag(pairs_[p], theta, rho);
+      const double jt = (source_to_lag(pairs_[p], theta + h, rho) - f) / h;
+      const double jr = (source_to_lag(pairs_[p], theta, rho + h) - f) / h;
+      const double r = lag_[p] - f;
+      a11 += jt * jt;
+      a12 += jt * jr;
+      a22 += jr * jr;
+      b1 += jt * r;
+      b2 += jr * r;
+    }
+    const double det = a11 * a22 - a12 * a12;
+    if (!(std::abs(det) > 1e-12)) return;
+    const double dt = std::clamp((a22 * b1 - a12 * b2) / det, -0.2, 0.2);
+    const double dr = (a11 * b2 - a12 * b1) / det;
+    theta += dt;
+    rho = std::clamp(rho + dr, 0.0, rho_max);
+    if (std::abs(dt) < 1e-7 && std::abs(dr) < 1e-6) break;
+  }
+  doa.azimuth_deg = wrap180(rad_to_deg(theta));
+  doa.range_m = rho > 1e-9 ? 1.0 / rho : 0.0;
 }
 
 }  // namespace masa::localization

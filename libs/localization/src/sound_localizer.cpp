@@ -29,7 +29,7 @@ void SoundLocalizer::configure(const SoundLocParams& params, const ArrayGeometry
   channels_ = array.mic_count();
   auto pairs = geometry_to_pairs(array, params.gcc.sample_rate);
   gcc_.configure(params.gcc, channels_, pairs);
-  coherence_.configure(pairs);
+  coherence_.configure(pairs, params.near_field);
   gate_.configure(params.gate);
   tracker_.configure(params.tracker);
 }

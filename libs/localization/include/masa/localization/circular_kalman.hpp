@@ -4,13 +4,14 @@
 // paper's "circular accelerated motion"). T is the real time between two steps.
 //
 //   F = [I  T·I; 0  I],  Q = sa2 · [T^4/4·I  T^3/2·I; T^3/2·I  T^2·I],  H = [I 0],  R = r·I.
-// The reference's constants are sa2 = 1, r = 0.005; unlike the reference, P starts at
+// The reference's constants are sa2 = 1, r = 0.005 (tuned here on reverberant scenes to
+// sa2 = 0.1, r = 0.02: reverberant DOAs scatter by several degrees); unlike the reference, P starts at
 // diag(r, r, v0, v0) instead of 0 and every step uses its own elapsed time.
 namespace masa::localization {
 
 struct KalmanParams {
-  double acceleration_var = 1.0;   // sa2, (unit circle / s^2)^2
-  double measurement_var = 0.005;  // r, (unit circle)^2
+  double acceleration_var = 0.1;   // sa2, (unit circle / s^2)^2 (reference: 1.0)
+  double measurement_var = 0.02;   // r, (unit circle)^2 (reference: 0.005)
   double initial_velocity_var = 0.05;
 };
 

@@ -9,7 +9,11 @@
 //    to none (an outlier). A cluster is seeded where at least `min_cluster_size` outliers lie
 //    within the radius of one another (densest first); a cluster that falls below that size
 //    dissolves; two clusters closer than `merge_distance_deg` merge (the older survives). So
-//    the number of clusters follows the number of sources, at most max_sources.
+//    the number of clusters follows the number of sources, at most max_sources. A DOA also
+//    belongs to a cluster when it is within the radius of the cluster's Kalman azimuth (the
+//    head of a moving source, ahead of the centroid of its trail). A cluster whose newest
+//    member is older than `max_silence_s` dissolves, and none is seeded from such old DOAs,
+//    so the trail a moving source leaves in the history never becomes a ghost track.
 //  * Each cluster owns a track: a CircularKalman fed the newest DOA each time one joins the
 //    cluster (real elapsed time). The track's azimuth is the filter's, its confidence the
 //    cluster size (number of history entries).
@@ -27,12 +31,13 @@ namespace masa::localization {
 
 struct TrackerParams {
   int max_sources = 3;
-  int history_length = 45;
-  double history_max_age_s = 1.5;
-  int min_cluster_size = 4;
+  int history_length = 200;
+  double history_max_age_s = 4.0;
+  int min_cluster_size = 5;
   double cluster_radius_deg = 20.0;
   double merge_distance_deg = 10.0;
   double hold_time_s = 3.0;
+  double max_silence_s = 2.0;  // a cluster whose newest member is older than this dissolves
   KalmanParams kalman;
 };
 
@@ -42,6 +47,7 @@ struct TrackSlot {
   uint32_t id = 0;
   double centroid_deg = 0.0;  // k-means centroid (circular mean of its members)
   int size = 0;               // members in the history = confidence
+  double newest_s = 0.0;      // time of its newest member
   double born_s = 0.0;
   double held_since_s = 0.0;
   CircularKalman filter;

@@ -7,7 +7,7 @@
 //  * A noise floor follows that power: it drops to any block quieter than the floor at once,
 //    and otherwise rises by at most `floor_rise_db_per_s`. So it settles on the quiet blocks
 //    between sounds; under a sound that never pauses it creeps up slowly, and a sound lasting
-//    far longer than margin / rise (default 6 dB / 0.5 dB/s = 12 s without any pause) is
+//    far longer than margin / rise (default 3 dB / 0.5 dB/s = 6 s without any pause) is
 //    eventually treated as background.
 //  * A block passes when it is `margin_db` above the floor and above `min_level_db` (absolute;
 //    keeps digital silence and near-silence out).
@@ -16,7 +16,7 @@
 namespace masa::localization {
 
 struct EnergyGateParams {
-  double margin_db = 6.0;
+  double margin_db = 3.0;
   double floor_rise_db_per_s = 0.5;
   double min_level_db = -90.0;  // dB re full-scale mean square
   int warmup_blocks = 5;

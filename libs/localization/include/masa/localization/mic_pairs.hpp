@@ -20,7 +20,13 @@ struct MicPair {
   double baseline_deg = 0.0;  // psi: azimuth of the vector from mic a to mic b (xy plane)
   double distance_m = 0.0;    // length of that vector in the xy plane
   double max_lag = 0.0;       // distance_m * fs / c: the largest physical lag, samples
+  double ax = 0.0, ay = 0.0, bx = 0.0, by = 0.0;  // the mics' xy positions (array frame)
 };
+
+// Lag (samples, a behind b) of a source at azimuth_deg and inverse range rho (1/m) from the
+// array origin, spherical wave: (|s - a| - |s - b|)·fs/c with s = u(theta)/rho. rho = 0 is the
+// far field.
+double source_to_lag(const MicPair& pair, double azimuth_rad, double rho);
 
 // Pairs shorter than this in the xy plane (e.g. one mic above another) cannot see azimuth.
 inline constexpr double kMinPairBaselineM = 0.01;

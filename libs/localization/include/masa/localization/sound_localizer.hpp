@@ -19,8 +19,9 @@ struct SoundLocParams {
   GccParams gcc;
   // Analysed blocks whose mean normalised GCC-PHAT peak over the pairs is below this are
   // rejected (the reference's gcc_th = 100 of 256 bins is 0.39 on this scale).
-  double gcc_threshold = 0.15;
+  double gcc_threshold = 0.1;
   double coherence_deg = 15.0;  // see pair_lags_to_doa.hpp
+  NearFieldParams near_field;
   int mask_range_bins = 2;      // ±bins ignored around each /doafrequencies entry
   EnergyGateParams gate;
   TrackerParams tracker;

@@ -44,7 +44,8 @@ class GccPhat {
   GccPhat(const GccPhat&) = delete;
   GccPhat& operator=(const GccPhat&) = delete;
 
-  // Allocates buffers and FFT plans. Throws std::invalid_argument on bad parameters.
+  // Allocates buffers and FFT plans (FFTW_ESTIMATE: the same plan every run, so offline runs
+  // stay bit-identical). Throws std::invalid_argument on bad parameters.
   void configure(const GccParams& params, int channels, std::vector<MicPair> pairs);
 
   // Rebuilds the mask: every bin within ±range_bins·fs/(2N) Hz of a listed frequency is ignored
