@@ -22,6 +22,6 @@ masa_test(beamform_alloc_tests
 
 masa_test(beamform_acceptance_tests
   SOURCES beamform_acceptance_test.cpp
-  DEPS masa_agents masa_beamforming_scenes masa::beamforming masa::dsp
+  DEPS masa_agents masa_beamforming_scenes masa::beamforming masa::dsp masa::metrics
   LABELS slow
   TIMEOUT 120)

@@ -7,6 +7,7 @@
 
 #include "far_field_scene.hpp"
 #include "masa/dsp/resampler.hpp"
+#include "masa/metrics/si_sdr.hpp"
 #include "masa/runtime/array_config.hpp"
 
 using masa::test::AgentDriver;
@@ -63,7 +64,10 @@ Talkers talkers(bool speech) {
 
 double si_sdr_16k(const std::vector<float>& est, const std::vector<float>& ref, size_t skip) {
   const size_t n = std::min(est.size(), ref.size());
-  return masa::test::si_sdr_db(std::span(est).subspan(skip, n - skip), std::span(ref).subspan(skip, n - skip));
+  // libs/metrics' SI-SDR (mean removed); the local helper of far_field_scene agrees to 0.01 dB.
+  const double m = masa::metrics::si_sdr(std::span(ref).subspan(skip, n - skip), std::span(est).subspan(skip, n - skip));
+  EXPECT_NEAR(m, masa::test::si_sdr_db(std::span(est).subspan(skip, n - skip), std::span(ref).subspan(skip, n - skip)), 0.01);
+  return m;
 }
 
 }  // namespace
