@@ -23,5 +23,6 @@ template const TopicType& topic_type_of<msg::Frequencies>();
 template const TopicType& topic_type_of<msg::JackAudio>();
 template const TopicType& topic_type_of<msg::Tracks>();
 template const TopicType& topic_type_of<msg::Levels>();
+template const TopicType& topic_type_of<msg::SoundClass>();
 
 }  // namespace masa::rt

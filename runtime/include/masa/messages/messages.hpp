@@ -136,4 +136,21 @@ template <class V> void visit_fields(Levels& m, V&& v) {
   v("header", m.header);
 }
 
+inline constexpr size_t kMaxSoundClasses = 16;
+
+// masa_msgs/SoundClass (/masa/sound_class): freqselect's predicted urban-sound class of the last
+// window, with each class' decision value (> 0 favours it; order = the model's class list).
+struct SoundClass {
+  static constexpr const char* kRosType = "masa_msgs/msg/SoundClass";
+  FixedVector<char, 32> class_name;
+  FixedVector<float, kMaxSoundClasses> decision_values;
+  Header header;
+  friend bool operator==(const SoundClass&, const SoundClass&) = default;
+};
+template <class V> void visit_fields(SoundClass& m, V&& v) {
+  v("class_name", m.class_name);
+  v("decision_values", m.decision_values);
+  v("header", m.header);
+}
+
 }  // namespace masa::msg

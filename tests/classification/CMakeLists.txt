@@ -1,0 +1,20 @@
+masa_test(test_classification
+  SOURCES test_classification.cpp
+  DEPS masa::classification nlohmann_json::nlohmann_json
+  LABELS unit TIMEOUT 60)
+# The seeded training set: deterministic, labelled, at the requested levels.
+masa_test(test_urban_training_set
+  SOURCES test_urban_training_set.cpp
+  DEPS masa::urban_training
+  LABELS integration TIMEOUT 120)
+# The agent through the offline executor with the shipped model: what it publishes and the
+# errors it gives.
+masa_test(test_freqselect_agent
+  SOURCES test_freqselect_agent.cpp
+  DEPS masa_agents masa::runtime masa::urban_sounds masa::speech_corpus
+  LABELS integration TIMEOUT 120)
+# process() and the timers allocate nothing: global operator new is counted in this binary.
+masa_test(test_freqselect_allocation
+  SOURCES test_freqselect_allocation.cpp
+  DEPS masa_agents masa::runtime masa::urban_sounds
+  LABELS unit TIMEOUT 60)
