@@ -43,6 +43,10 @@ class DoaOptimizerAgent : public rt::Agent {
         .range(1, 1000);
     d.param("history_length", &p_.optimizer.history_length, "length of θ_hist: warm-up windows after a reset, and the σ_hist window")
         .range(2, 100);
+    d.param("keep_best_quality", &p_.optimizer.keep_best_quality_on_reset,
+            "after a reset keep Q_best (the paper's listing read literally) instead of forgetting it (reference code)");
+    d.param("best_is_measured", &p_.optimizer.best_is_measured_theta,
+            "remember as θ_best the θ_corr the quality was measured for, instead of the paper's next candidate");
     windows_ = &d.counter("windows", "optimization windows (one per used quality sample)");
     quality_nan_ = &d.counter("quality_non_finite", "quality samples ignored because they were NaN or infinite");
     quality_early_ = &d.counter("quality_before_doa", "quality samples ignored because no DOA was known yet");

@@ -18,7 +18,7 @@ masa_test(test_doa_optimization
 # Both agents through the offline executor, fed by the test agents of doaopt_test_agents.cpp.
 masa_test(test_doaoptimizer_agents
   SOURCES test_doaoptimizer_agents.cpp doaopt_test_agents.cpp
-  DEPS masa_agents masa_test_agents masa::runtime masa::doa_optimization
+  DEPS masa_agents masa::runtime masa::doa_optimization
   LABELS integration TIMEOUT 120)
 # Callbacks, timers and the library allocate nothing once running (global operator new counted).
 masa_test(test_doaoptimizer_allocation
@@ -29,4 +29,4 @@ masa_test(test_doaoptimizer_allocation
 masa_test(test_doaopt_protocol
   SOURCES test_doaopt_protocol.cpp
   DEPS masa_doaopt_closed_loop
-  LABELS slow TIMEOUT 120)
+  LABELS integration TIMEOUT 120)

@@ -65,5 +65,5 @@ void QualityLandscape::configure(const rt::ConfigureContext&) {
 
 }  // namespace masa::doaopt::test
 
-MASA_REGISTER_AGENT(masa::doaopt::test::DoaSource, "test_doa_source")
-MASA_REGISTER_AGENT(masa::doaopt::test::QualityLandscape, "test_quality_landscape")
+MASA_REGISTER_AGENT(masa::doaopt::test::DoaSource, "test_doaopt_source")
+MASA_REGISTER_AGENT(masa::doaopt::test::QualityLandscape, "test_doaopt_landscape")

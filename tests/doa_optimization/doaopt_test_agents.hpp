@@ -1,7 +1,7 @@
 #pragma once
 // Test-only agents around the doaoptimizer: a soundloc stand-in that publishes /theta_est and a
-// quality landscape that answers /theta with /STOI or /SDR. Registered as "test_doa_source"
-// and "test_quality_landscape". Tests may change the public fields between executor steps.
+// quality landscape that answers /theta with /STOI or /SDR. Registered as "test_doaopt_source"
+// and "test_doaopt_landscape". Tests may change the public fields between executor steps.
 #include <vector>
 
 #include "masa/runtime/registry.hpp"

@@ -8,6 +8,7 @@
 #include "doaopt_test_agents.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/offline_executor.hpp"
+#include "masa/runtime/set_config.hpp"
 
 using namespace masa;
 using namespace masa::rt;
@@ -66,9 +67,9 @@ std::string config_error(const std::string& yaml) {
 TEST(DoaOptimizerDummy, PublishesTheMostConfidentEveryPeriodForever) {
   Graph g = make_graph(R"(
 agents:
-  - {name: src, type: test_doa_source, params: {doa: -120.0, confidence: 9.0, rate: 5.0}}
+  - {name: src, type: test_doaopt_source, params: {doa: -120.0, confidence: 9.0, rate: 5.0}}
   - {name: dummy, type: doaoptimizer_dummy, params: {wait_for_qual: 1.5}}
-  - {name: rec, type: test_quality_landscape}
+  - {name: rec, type: test_doaopt_landscape}
 )");
   auto& src = agent_of<DoaSource>(g, "src");
   src.two = true;
@@ -95,9 +96,9 @@ agents:
 TEST(DoaOptimizerDummy, NothingBeforeTheFirstDoaAndNaNIsCounted) {
   Graph g = make_graph(R"(
 agents:
-  - {name: src, type: test_doa_source, params: {doa: 10.0, rate: 5.0}}
+  - {name: src, type: test_doaopt_source, params: {doa: 10.0, rate: 5.0}}
   - {name: dummy, type: doaoptimizer_dummy, params: {wait_for_qual: 0.5}}
-  - {name: rec, type: test_quality_landscape}
+  - {name: rec, type: test_doaopt_landscape}
 )");
   auto& src = agent_of<DoaSource>(g, "src");
   src.doa = std::numeric_limits<double>::quiet_NaN();
@@ -112,9 +113,9 @@ TEST(DoaOptimizerAgent, ConvergesInTheClosedLoopWithStoi) {
   // soundloc says 12°, the quality peaks at 0°; merge off, so θ_est only starts the run.
   Graph g = make_graph(R"(
 agents:
-  - {name: src, type: test_doa_source, params: {doa: 12.0, rate: 5.0}}
+  - {name: src, type: test_doaopt_source, params: {doa: 12.0, rate: 5.0}}
   - {name: opt, type: doaoptimizer, params: {quality_type: stoi, merge_doas: false, opt_correction: true, eta: 0.3, wait_for_qual: 1.5}}
-  - {name: land, type: test_quality_landscape, params: {peak_doa: 0.0, hop: 1.5, topic: stoi}}
+  - {name: land, type: test_doaopt_landscape, params: {peak_doa: 0.0, hop: 1.5, topic: stoi}}
 )");
   OfflineExecutor exec(g);
   exec.start({});
@@ -130,9 +131,9 @@ agents:
 TEST(DoaOptimizerAgent, SdrUsesTheSdrTopicAndIgnoresStoi) {
   const std::string set = R"(
 agents:
-  - {name: src, type: test_doa_source, params: {doa: -15.0, rate: 5.0}}
+  - {name: src, type: test_doaopt_source, params: {doa: -15.0, rate: 5.0}}
   - {name: opt, type: doaoptimizer, params: {quality_type: sdr, merge_doas: false, wait_for_qual: 1.5}}
-  - {name: land, type: test_quality_landscape, params: {peak_doa: 0.0, peak: 16.0, floor: 2.0, hop: 1.5, topic: TOPIC}}
+  - {name: land, type: test_doaopt_landscape, params: {peak_doa: 0.0, peak: 16.0, floor: 2.0, hop: 1.5, topic: TOPIC}}
 )";
   auto with = [&](const std::string& topic) {
     std::string s = set;
@@ -162,9 +163,9 @@ agents:
 TEST(DoaOptimizerAgent, NoQualityYetKeepsPublishingTheLastTheta) {
   Graph g = make_graph(R"(
 agents:
-  - {name: src, type: test_doa_source, params: {doa: 20.0, rate: 5.0}}
+  - {name: src, type: test_doaopt_source, params: {doa: 20.0, rate: 5.0}}
   - {name: opt, type: doaoptimizer, params: {quality_type: stoi, wait_for_qual: 1.0}}
-  - {name: rec, type: test_quality_landscape, params: {hop: 60.0}}
+  - {name: rec, type: test_doaopt_landscape, params: {hop: 60.0}}
 )");
   OfflineExecutor exec(g);
   exec.start({});
@@ -181,7 +182,7 @@ TEST(DoaOptimizerAgent, InitialDoaStartsWithoutSoundloc) {
   Graph g = make_graph(R"(
 agents:
   - {name: opt, type: doaoptimizer, params: {quality_type: stoi, initial_doa: -10.0, wait_for_qual: 1.5}}
-  - {name: land, type: test_quality_landscape, params: {peak_doa: 5.0, hop: 1.5}}
+  - {name: land, type: test_doaopt_landscape, params: {peak_doa: 5.0, hop: 1.5}}
 )");
   OfflineExecutor exec(g);
   exec.start({});
@@ -196,9 +197,9 @@ agents:
 TEST(DoaOptimizerAgent, NaNQualityAndThetaEstAreIgnoredAndCounted) {
   Graph g = make_graph(R"(
 agents:
-  - {name: src, type: test_doa_source, params: {doa: 10.0, rate: 5.0}}
+  - {name: src, type: test_doaopt_source, params: {doa: 10.0, rate: 5.0}}
   - {name: opt, type: doaoptimizer, params: {quality_type: stoi, wait_for_qual: 1.5}}
-  - {name: land, type: test_quality_landscape, params: {hop: 1.5}}
+  - {name: land, type: test_doaopt_landscape, params: {hop: 1.5}}
 )");
   auto& src = agent_of<DoaSource>(g, "src");
   auto& land = agent_of<QualityLandscape>(g, "land");
@@ -220,9 +221,9 @@ agents:
 TEST(DoaOptimizerAgent, SoundlocBehindTheArrayIsNotAStart) {
   Graph g = make_graph(R"(
 agents:
-  - {name: src, type: test_doa_source, params: {doa: 100.0, rate: 5.0}}
+  - {name: src, type: test_doaopt_source, params: {doa: 100.0, rate: 5.0}}
   - {name: opt, type: doaoptimizer, params: {quality_type: stoi}}
-  - {name: rec, type: test_quality_landscape}
+  - {name: rec, type: test_doaopt_landscape}
 )");
   OfflineExecutor exec(g);
   exec.start({});
@@ -241,4 +242,21 @@ TEST(DoaOptimizerAgent, BadParametersNameTheParameter) {
   EXPECT_NE(e3.find("eta"), std::string::npos) << e3;
   const std::string e4 = config_error("agents: [{name: d, type: doaoptimizer_dummy, params: {wait_for_qual: 0.0}}]\n");
   EXPECT_NE(e4.find("wait_for_qual"), std::string::npos) << e4;
+}
+
+TEST(DoaOptimizerAgents, TheSetFilesParametersAreAccepted) {
+  // Every doaoptimizer / doaoptimizer_dummy line of configs/sets builds and starts on its own.
+  int found = 0;
+  for (const std::string& set : available_sets(MASA_SOURCE_DIR)) {
+    const SetConfig cfg = load_set(set, MASA_SOURCE_DIR);
+    for (const auto& a : cfg.agents) {
+      if (a.type != "doaoptimizer" && a.type != "doaoptimizer_dummy") continue;
+      ++found;
+      std::string yaml = "agents:\n  - name: " + a.name + "\n    type: " + a.type + "\n    params: {";
+      for (size_t i = 0; i < a.params.size(); ++i) yaml += (i ? ", " : "") + a.params[i].first + ": " + a.params[i].second;
+      yaml += "}\n";
+      EXPECT_EQ(config_error(yaml), "") << set << ": " << yaml;
+    }
+  }
+  EXPECT_GE(found, 4);
 }

@@ -36,10 +36,10 @@ TEST(DoaOptimizerAllocation, AgentsInTheClosedLoopAllocateNothing) {
   o.input_channels = 1;
   Graph g = build_graph(parse_set(R"(
 agents:
-  - {name: src, type: test_doa_source, params: {doa: 12.0, rate: 5.0}}
+  - {name: src, type: test_doaopt_source, params: {doa: 12.0, rate: 5.0}}
   - {name: opt, type: doaoptimizer, params: {quality_type: stoi, merge_doas: true, opt_correction: true, wait_for_qual: 0.5}}
   - {name: dummy, type: doaoptimizer_dummy, params: {wait_for_qual: 0.2}}
-  - {name: land, type: test_quality_landscape, params: {hop: 0.5, topic: stoi}}
+  - {name: land, type: test_doaopt_landscape, params: {hop: 0.5, topic: stoi}}
 )",
                                   "alloc.yaml"),
                         o);
