@@ -1,0 +1,1 @@
+masa_benchmark(bench_doa_optimization SOURCES bench_doa_optimization.cpp DEPS masa::doa_optimization)
