@@ -12,9 +12,10 @@ packages=(
   # libraries (DESIGN §8)
   libfftw3-dev libeigen3-dev libsndfile1-dev libsoxr-dev libyaml-cpp-dev libspdlog-dev
   libcli11-dev nlohmann-json3-dev libssl-dev libsvm-dev libwebrtc-audio-processing-dev
-  libjack-jackd2-dev jackd2 cyclonedds-dev cyclonedds-tools
-  # reports: SVG → PNG figures, and PNG decoding in their tests
-  librsvg2-bin fonts-dejavu-core libpng-dev
+  libjack-jackd2-dev jackd2 cyclonedds-dev cyclonedds-tools libfastrtps-dev fastddsgen
+  # reports (SVG → PNG figures, PNG decoding in their tests) and the dashboard (HTTP server,
+  # headless browser for its tests)
+  librsvg2-bin fonts-dejavu-core libpng-dev libcpp-httplib-dev chromium
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # speech corpus (real recorded prompts; ru is for evaluation only) and its decoder
@@ -23,16 +24,26 @@ packages=(
   libzip-dev libtorch-dev libopenblas0-pthread  # nn: torch zip checkpoints; libtorch parity/training (OpenBLAS: 2-8x faster libtorch)
 )
 
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if ((${#missing[@]})); then
   echo "setup: installing ${missing[*]}"
-  SUDO=""
-  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The dashboard's plotting library comes from the npm registry (package-lock.json pins it);
+# the build embeds it in the binary, so nothing is fetched at build or run time.
+if ! command -v npm >/dev/null; then
+  DEBIAN_FRONTEND=noninteractive ${SUDO:-} apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+if [ ! -f apps/masa/web/node_modules/uplot/dist/uPlot.iife.min.js ] ||
+   [ apps/masa/web/package-lock.json -nt apps/masa/web/node_modules/.package-lock.json ]; then
+  npm ci --prefix apps/masa/web --no-audit --no-fund --loglevel=error
 fi
 
 build_dir="${MASA_BUILD_DIR:-build}"

@@ -17,6 +17,7 @@
 #include "masa/runtime/offline_executor.hpp"
 #include "masa/runtime/run_recorder.hpp"
 #include "masa/runtime/set_config.hpp"
+#include "masa/runtime/topic_type.hpp"
 
 namespace masa::cli {
 
@@ -195,7 +196,19 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   const auto wall0 = std::chrono::steady_clock::now();
   rt::OfflineExecutor exec(graph, [](const std::string& s) { spdlog::warn("{}", s); });
   rt::RunRecorder recorder(tmp.path, graph);
-  exec.set_observer(&recorder);
+  // The recorder, plus the request's own tap when it has one.
+  struct Tap : rt::OfflineObserver {
+    rt::RunRecorder* recorder;
+    const OfflineRunRequest* req;
+    void on_published(const rt::TopicQueue& q, const void* m, const rt::TopicQueue::Entry& e) override {
+      recorder->on_published(q, m, e);
+      if (req->on_message) req->on_message(q.name(), e.published.seconds(), q.type().to_json(m));
+    }
+    void on_block_done(const rt::Graph& g, const rt::Block& b) override { recorder->on_block_done(g, b); }
+  } tap;
+  tap.recorder = &recorder;
+  tap.req = &req;
+  exec.set_observer(&tap);
   rt::ConfigureContext ctx;
   ctx.data_dir = data_dir;
   ctx.info = [](const std::string& s) { spdlog::info("{}", s); };

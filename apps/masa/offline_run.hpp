@@ -20,6 +20,8 @@ struct OfflineRunRequest {
   bool overwrite = false;
   bool progress = true;
   std::filesystem::path data_dir;       // empty = default
+  // Called for every published message (off the agents' path), e.g. to feed the dashboard.
+  std::function<void(const std::string& topic, double t, const nlohmann::json& msg)> on_message;
 };
 
 // Checks and prepares the input: NaN/Inf (error with the position) and a rate other than

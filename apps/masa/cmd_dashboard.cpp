@@ -1,0 +1,68 @@
+// masa dashboard --run DIR: serve the live browser view of a run (replayed at real speed or
+// at once) on localhost.
+#include <csignal>
+#include <cstdio>
+#include <thread>
+
+#include "command_registry.hpp"
+#include "masa/runtime/agent.hpp"
+#include "dashboard_server.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t stop_requested = 0;
+
+std::function<int()> add_dashboard(CLI::App& app) {
+  struct Options {
+    std::string run_dir, scene, host = "127.0.0.1";
+    int port = 8765;
+    double speed = 1.0;
+    bool at_once = false;
+    double exit_after = 0;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("--run", o->run_dir, "a directory written by `masa run`")->required();
+  app.add_option("--scene", o->scene, "scene directory with truth.json (default: the input's folder)");
+  app.add_option("--host", o->host, "address to listen on (loopback by default)")->capture_default_str();
+  app.add_option("--port", o->port, "port (0 = any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
+  app.add_option("--speed", o->speed, "replay speed (1 = real time)")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_flag("--at-once", o->at_once, "send the whole run at once instead of at real speed");
+  app.add_option("--exit-after", o->exit_after, "stop serving after this many seconds (0 = at Ctrl-C)");
+  return [=] {
+    if (!std::filesystem::exists(std::filesystem::path(o->run_dir) / "manifest.json")) {
+      throw masa::rt::ConfigError(o->run_dir + ": not a run directory (no manifest.json; make one with `masa run`)");
+    }
+    masa::cli::EventHub hub;
+    masa::cli::DashboardServer server(hub, o->host, o->port);
+    server.start();
+    std::printf("dashboard: %s (Ctrl-C to stop)\n", server.url().c_str());
+    std::fflush(stdout);
+    std::signal(SIGINT, [](int) { stop_requested = 1; });
+    std::signal(SIGTERM, [](int) { stop_requested = 1; });
+    std::optional<std::filesystem::path> scene;
+    if (!o->scene.empty()) scene = o->scene;
+    std::exception_ptr failure;
+    std::thread feeder([&] {
+      try {
+        masa::cli::replay_run(o->run_dir, hub, o->at_once ? 0.0 : o->speed, scene);
+      } catch (...) {
+        failure = std::current_exception();
+        stop_requested = 1;
+      }
+    });
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!stop_requested) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (o->exit_after > 0 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(o->exit_after)) break;
+    }
+    hub.close();
+    feeder.join();
+    server.stop();
+    if (failure) std::rethrow_exception(failure);
+    return masa::cli::kExitOk;
+  };
+}
+
+}  // namespace
+
+MASA_REGISTER_COMMAND("dashboard", "live browser view of a run (θ_est, θ_corr, quality, class, timing)", add_dashboard)

@@ -1,0 +1,28 @@
+# The dashboard: cpp-httplib (Debian libcpp-httplib-dev) and the web assets embedded in the
+# binary. uPlot comes from npm; scripts/setup.sh runs `npm ci` in apps/masa/web.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+set(MASA_WEB_DIR "${CMAKE_CURRENT_SOURCE_DIR}/web")
+set(MASA_UPLOT_DIR "${MASA_WEB_DIR}/node_modules/uplot/dist")
+if(NOT EXISTS "${MASA_UPLOT_DIR}/uPlot.iife.min.js")
+  message(FATAL_ERROR "uPlot is not installed in ${MASA_WEB_DIR}/node_modules: run scripts/setup.sh (it runs npm ci there)")
+endif()
+set(MASA_WEB_FILES
+  "index.html=${MASA_WEB_DIR}/index.html"
+  "dashboard.js=${MASA_WEB_DIR}/dashboard.js"
+  "dashboard.css=${MASA_WEB_DIR}/dashboard.css"
+  "uPlot.iife.min.js=${MASA_UPLOT_DIR}/uPlot.iife.min.js"
+  "uPlot.min.css=${MASA_UPLOT_DIR}/uPlot.min.css")
+set(MASA_WEB_DEPENDS "")
+foreach(entry IN LISTS MASA_WEB_FILES)
+  string(REGEX REPLACE "^[^=]*=" "" path "${entry}")
+  list(APPEND MASA_WEB_DEPENDS "${path}")
+endforeach()
+string(REPLACE ";" "\\;" MASA_WEB_FILES_ARG "${MASA_WEB_FILES}")
+add_custom_command(
+  OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp"
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp -DNAMESPACE=masa::cli::web
+          "-DFILES=${MASA_WEB_FILES_ARG}" -P "${CMAKE_SOURCE_DIR}/cmake/EmbedFiles.cmake"
+  DEPENDS ${MASA_WEB_DEPENDS} "${CMAKE_SOURCE_DIR}/cmake/EmbedFiles.cmake"
+  COMMENT "Embedding the dashboard's web assets")
+target_sources(masa_cli PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp")
+target_link_libraries(masa_cli PUBLIC PkgConfig::HTTPLIB)

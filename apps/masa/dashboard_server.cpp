@@ -1,0 +1,213 @@
+#include "dashboard_server.hpp"
+
+#include <httplib.h>
+
+#include <algorithm>
+#include <fstream>
+
+#include "masa/runtime/agent.hpp"
+
+namespace masa::cli {
+
+namespace web {
+struct EmbeddedFile {
+  std::string_view name;
+  std::string_view data;
+};
+extern const EmbeddedFile kEmbeddedFiles[];
+extern const std::size_t kEmbeddedFileCount;
+}  // namespace web
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::optional<json> dashboard_event(const std::string& topic, double t, const json& msg) {
+  if (topic == "/masa/tracks") return json{{"type", "tracks"}, {"t", t}, {"tracks", msg.value("tracks", json::array())}};
+  if (topic == "/theta_est") return json{{"type", "theta_est"}, {"t", t}, {"doas", msg["doas"]}, {"confs", msg["confs"]}};
+  if (topic == "/theta") return json{{"type", "theta"}, {"t", t}, {"value", msg["data"]}};
+  if (topic == "/STOI" || topic == "/SDR") return json{{"type", "quality"}, {"t", t}, {"metric", topic.substr(1)}, {"value", msg["data"]}};
+  if (topic == "/doafrequencies") return json{{"type", "frequencies"}, {"t", t}, {"hz", msg["w"]}};
+  if (topic == "/masa/sound_class") {
+    json e{{"type", "sound_class"}, {"t", t}};
+    for (const char* k : {"name", "class_name", "label"})
+      if (msg.contains(k)) e["name"] = msg[k];
+    if (!e.contains("name")) e["name"] = msg.dump();
+    return e;
+  }
+  return std::nullopt;
+}
+
+json stats_event(const json& statistics, double t) {
+  json agents = json::array();
+  for (const auto& [name, s] : statistics.items()) {
+    agents.push_back({{"name", name},
+                      {"calls", s.value("process_calls", 0)},
+                      {"mean_us", s.value("process_mean_us", 0.0)},
+                      {"max_us", s.value("process_max_us", 0.0)},
+                      {"dropped", s.value("messages_dropped", 0)},
+                      {"xruns", s.value("xruns", 0)}});
+  }
+  return json{{"type", "stats"}, {"t", t}, {"agents", agents}};
+}
+
+void EventHub::push(const json& event) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (closed_) return;
+    events_.push_back(event.dump());
+  }
+  cv_.notify_all();
+}
+
+std::vector<std::string> EventHub::wait_from(size_t from, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_.wait_for(lock, timeout, [&] { return events_.size() > from || closed_; });
+  if (from >= events_.size()) return {};
+  return {events_.begin() + static_cast<std::ptrdiff_t>(from), events_.end()};
+}
+
+size_t EventHub::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return events_.size();
+}
+
+void EventHub::close() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closed_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool EventHub::closed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return closed_;
+}
+
+struct DashboardServer::Impl {
+  httplib::Server server;
+};
+
+DashboardServer::DashboardServer(EventHub& hub, std::string host, int port)
+    : impl_(std::make_unique<Impl>()), hub_(hub), host_(std::move(host)), port_(port) {}
+
+DashboardServer::~DashboardServer() { stop(); }
+
+std::string DashboardServer::url() const { return "http://" + host_ + ":" + std::to_string(port_) + "/"; }
+
+void DashboardServer::start() {
+  auto& srv = impl_->server;
+  for (size_t i = 0; i < web::kEmbeddedFileCount; ++i) {
+    const auto& f = web::kEmbeddedFiles[i];
+    const std::string name(f.name);
+    const std::string type = name.ends_with(".html") ? "text/html; charset=utf-8"
+                             : name.ends_with(".js") ? "application/javascript"
+                                                     : "text/css";
+    const std::string path = name == "index.html" ? "/" : "/" + name;
+    srv.Get(path, [f, type](const httplib::Request&, httplib::Response& res) { res.set_content(std::string(f.data), type); });
+  }
+  srv.Get("/healthz", [](const httplib::Request&, httplib::Response& res) { res.set_content("ok\n", "text/plain"); });
+  srv.Get("/events", [this](const httplib::Request&, httplib::Response& res) {
+    auto next = std::make_shared<size_t>(0);
+    res.set_header("Cache-Control", "no-cache");
+    res.set_chunked_content_provider("text/event-stream", [this, next](size_t, httplib::DataSink& sink) {
+      const auto batch = hub_.wait_from(*next, std::chrono::milliseconds(500));
+      std::string out;
+      for (const auto& e : batch) out += "data: " + e + "\n\n";
+      *next += batch.size();
+      if (out.empty()) out = ": keep-alive\n\n";
+      if (!sink.write(out.data(), out.size())) return false;
+      if (hub_.closed() && *next >= hub_.size()) {
+        sink.done();
+        return false;
+      }
+      return true;
+    });
+  });
+  if (port_ == 0) {
+    port_ = srv.bind_to_any_port(host_);
+    if (port_ < 0) throw rt::ConfigError("dashboard: cannot bind to " + host_);
+  } else if (!srv.bind_to_port(host_, port_)) {
+    throw rt::ConfigError("dashboard: cannot listen on " + host_ + ":" + std::to_string(port_) + " (port in use?); try --port 0");
+  }
+  thread_ = std::thread([this] { impl_->server.listen_after_bind(); });
+}
+
+void DashboardServer::stop() {
+  if (thread_.joinable()) {
+    hub_.close();
+    impl_->server.stop();
+    thread_.join();
+  }
+}
+
+namespace {
+
+struct Timed {
+  double t;
+  size_t order;
+  json event;
+};
+
+}  // namespace
+
+void replay_run(const fs::path& run_dir, EventHub& hub, double speed, const std::optional<fs::path>& scene_dir) {
+  const fs::path manifest_path = run_dir / "manifest.json";
+  if (!fs::exists(manifest_path)) throw rt::ConfigError(run_dir.string() + ": not a run directory (no manifest.json)");
+  json manifest;
+  try {
+    std::ifstream in(manifest_path);
+    manifest = json::parse(in);
+  } catch (const json::exception& e) {
+    throw rt::ConfigError(manifest_path.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  json meta{{"type", "meta"}, {"t", 0.0}, {"set", manifest["set"].value("name", "")}, {"duration", manifest["input"].value("seconds", 0.0)}};
+  std::optional<fs::path> scene = scene_dir;
+  if (!scene && manifest["input"].contains("path")) {
+    const fs::path guess = fs::path(manifest["input"]["path"].get<std::string>()).parent_path();
+    if (fs::exists(guess / "truth.json")) scene = guess;
+  }
+  if (scene) {
+    std::ifstream in(*scene / "truth.json");
+    const json truth = json::parse(in, nullptr, false);
+    if (!truth.is_discarded()) {
+      for (const auto& s : truth.value("sources", json::array())) {
+        if (s.value("role", "") == "target" && !s["azimuth"].empty()) meta["ref_doa"] = s["azimuth"][0][1];
+      }
+    }
+  }
+  std::vector<Timed> events;
+  size_t order = 0;
+  for (const auto& entry : fs::directory_iterator(run_dir / "topics")) {
+    if (entry.path().extension() != ".jsonl") continue;
+    std::ifstream in(entry.path());
+    std::string line;
+    while (std::getline(in, line)) {
+      const json j = json::parse(line, nullptr, false);
+      if (j.is_discarded() || !j.contains("msg")) continue;
+      // The topic name is the file stem with '_' for '/', which is ambiguous for names with
+      // '_' in them; the recorder's names map back for every topic the page shows.
+      std::string stem = entry.path().stem().string();
+      std::string topic = "/" + stem;
+      if (stem.rfind("masa_", 0) == 0) topic = "/masa/" + stem.substr(5);
+      if (auto e = dashboard_event(topic, j.value("t", 0.0), j["msg"])) events.push_back({j.value("t", 0.0), order++, *e});
+    }
+  }
+  std::sort(events.begin(), events.end(), [](const Timed& a, const Timed& b) { return a.t != b.t ? a.t < b.t : a.order < b.order; });
+  hub.push(meta);
+  const auto start = std::chrono::steady_clock::now();
+  for (const auto& e : events) {
+    if (speed > 0) {
+      const auto due = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(e.t / speed));
+      // Short sleeps, so closing the hub (Ctrl-C) stops a long replay at once.
+      while (std::chrono::steady_clock::now() < due && !hub.closed()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (hub.closed()) return;
+    hub.push(e.event);
+  }
+  const double end_t = manifest["input"].value("seconds", 0.0);
+  hub.push(stats_event(manifest.value("statistics", json::object()), end_t));
+  hub.push(json{{"type", "end"}, {"t", end_t}});
+}
+
+}  // namespace masa::cli

@@ -1,0 +1,66 @@
+#pragma once
+// `masa dashboard`: a small HTTP server on localhost that streams a run's messages to a
+// browser page over server-sent events. The page (apps/masa/web, uPlot from npm) is embedded
+// in the binary. Events are kept, so a page opened late still sees the whole run.
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace masa::cli {
+
+// The event the page draws for one message on `topic` at time t (seconds); nothing for
+// topics it does not show. Events: meta, tracks, theta_est, theta, quality, sound_class,
+// frequencies, stats, end.
+std::optional<nlohmann::json> dashboard_event(const std::string& topic, double t, const nlohmann::json& msg);
+// Per-agent timing from a manifest's "statistics".
+nlohmann::json stats_event(const nlohmann::json& statistics, double t);
+
+class EventHub {
+ public:
+  void push(const nlohmann::json& event);
+  // Waits up to `timeout` for events numbered `from` and later; returns them (maybe none).
+  std::vector<std::string> wait_from(size_t from, std::chrono::milliseconds timeout);
+  size_t size() const;
+  void close();  // wakes every waiting client; no more events
+  bool closed() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::vector<std::string> events_;
+  bool closed_ = false;
+};
+
+class DashboardServer {
+ public:
+  DashboardServer(EventHub& hub, std::string host, int port);
+  ~DashboardServer();
+  // Binds and serves on a background thread; throws ConfigError when the port is taken.
+  void start();
+  void stop();
+  int port() const { return port_; }
+  std::string url() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  EventHub& hub_;
+  std::string host_;
+  int port_;
+  std::thread thread_;
+};
+
+// Feeds a run directory's topics (merged by time) into the hub: at real speed × `speed`, or
+// all at once when speed is 0. The scene's truth, when known, gives the reference DOA.
+void replay_run(const std::filesystem::path& run_dir, EventHub& hub, double speed,
+                const std::optional<std::filesystem::path>& scene_dir);
+
+}  // namespace masa::cli
