@@ -58,12 +58,20 @@ std::vector<double> octave_resample_filter(int p, int q) {
 namespace {
 
 // The hot loop: 300 000 dot products of ~117 taps for 30 s at 16 kHz. Cloned for AVX2/FMA
-// (picked at load time) because the default x86-64 target only has 2-wide SSE2.
-__attribute__((target_clones("arch=haswell", "default"))) double branch_dot(const double* h, const double* x, int taps) {
-  double acc = 0.0;
+// (picked at load time) because the default x86-64 target only has 2-wide SSE2; one call per
+// block so the dot product inlines.
+__attribute__((target_clones("arch=haswell", "default"))) void resample_block(const double* branch, int taps, int p, int q, int half,
+                                                                              long long first0, const double* buf, double* out,
+                                                                              size_t m0, size_t m1) {
+  for (size_t m = m0; m < m1; ++m) {
+    const long long i = static_cast<long long>(m) * q + half;  // index into the full convolution
+    const double* h = branch + (i % p) * taps;
+    const double* x = buf + (i / p - taps + 1 - first0);      // oldest input sample used
+    double acc = 0.0;
 #pragma omp simd reduction(+ : acc)
-  for (int k = 0; k < taps; ++k) acc += h[k] * x[k];
-  return acc;
+    for (int k = 0; k < taps; ++k) acc += h[k] * x[k];
+    out[m] = acc;
+  }
 }
 
 // y[m] = sum_j x[j] * p h[m q + L - j p]: each output is one contiguous dot product of a
@@ -86,8 +94,7 @@ std::vector<double> resample_impl(std::span<const T> x, int p, int q) {
     for (int k = 0; r + p * k < len; ++k)
       branch[static_cast<size_t>(r * taps + (taps - 1 - k))] = p * h[static_cast<size_t>(r + p * k)];
   const size_t out_len = (static_cast<size_t>(n) * static_cast<size_t>(p) + static_cast<size_t>(q) - 1) / static_cast<size_t>(q);
-  std::vector<double> y;
-  y.reserve(out_len);
+  std::vector<double> y(out_len);
   constexpr size_t kBlock = 2048;  // outputs per block
   std::vector<double> buf;
   for (size_t m0 = 0; m0 < out_len; m0 += kBlock) {
@@ -97,11 +104,7 @@ std::vector<double> resample_impl(std::span<const T> x, int p, int q) {
     buf.resize(static_cast<size_t>(last - first0 + 1));
     for (long long j = first0; j <= last; ++j)
       buf[static_cast<size_t>(j - first0)] = (j >= 0 && j < n) ? static_cast<double>(x[static_cast<size_t>(j)]) : 0.0;
-    for (size_t m = m0; m < m1; ++m) {
-      const long long i = static_cast<long long>(m) * q + half;  // index into the full convolution
-      const long long first = i / p - taps + 1;                   // oldest input sample used
-      y.push_back(branch_dot(branch.data() + static_cast<size_t>((i % p) * taps), buf.data() + (first - first0), taps));
-    }
+    resample_block(branch.data(), taps, p, q, half, first0, buf.data(), y.data(), m0, m1);
   }
   return y;
 }
