@@ -85,3 +85,21 @@ TEST(SoundLocalizer, ConfigureRejectsBadArraysAndParams) {
   p.gcc.freq_max = 4000;
   EXPECT_THROW(loc.configure(p, test::aira3()), std::invalid_argument);
 }
+
+TEST(SoundLocalizer, NearFieldFitHoldsFrom1_2To3Metres) {
+  // Where the delays say little about range the 2 m prior decides: measured up to 1.5° off at
+  // 1.2 m (the far-field fit is up to 4.4° off there), within 1° at 3 m.
+  const auto g = test::aira3();
+  const auto src = test::bursty_noise(1.0, 0.3, 0.1, 0.05, 12, 0.05);
+  for (double dist : {1.2, 3.0}) {
+    for (double az = -157.5; az < 180.0; az += 45.0) {
+      SoundLocalizer loc;
+      loc.configure({}, g);
+      auto x = test::point_source(g, src, az, dist);
+      test::add_sensor_noise(x, 0.0005, 5);
+      const auto tracks = run(loc, x);
+      ASSERT_EQ(tracks.size(), 1u) << az;
+      EXPECT_LT(angular_distance(tracks[0].azimuth_deg(), az), dist < 2.0 ? 1.6 : 1.0) << az << " at " << dist << " m";
+    }
+  }
+}
