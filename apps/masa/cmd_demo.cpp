@@ -12,6 +12,7 @@
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/registry.hpp"
 #include "offline_run.hpp"
+#include "run_report.hpp"
 
 namespace {
 
@@ -53,13 +54,16 @@ std::function<int()> add_demo(CLI::App& app) {
     std::vector<std::string> missing;
     for (const char* a : {"soundloc", "beamformphase", "demucs", "doaoptimizer_dummy"})
       if (!reg.contains(a)) missing.push_back(a);
+    // The paper's pipeline needs all its agents and the trained enhancement model.
+    std::string why;
     if (!missing.empty()) {
-      std::string list;
-      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-      std::printf("masa demo: the paper's agents are not built yet (missing: %s).\n"
-                  "Running the offline executor on a generated test signal with the Levels set instead.\n\n",
-                  list.c_str());
+      for (const auto& m : missing) why += (why.empty() ? "" : ", ") + m;
+      why = "the paper's agents are not all built yet (missing: " + why + ")";
+    } else if (!fs::exists(data / "models" / "demucs-small.safetensors")) {
+      why = "the enhancement model is not trained yet (no " + (data / "models" / "demucs-small.safetensors").string() + ")";
     }
+    std::printf("masa demo: %s.\nRunning the offline executor on a generated test signal with the Levels set instead.\n\n",
+                why.empty() ? "the end-to-end paper job is not wired yet" : why.c_str());
     const masa::ArrayGeometry array = masa::rt::load_array("aira3", data);
     fs::create_directories(*out);
     const fs::path input = *out / "test_signal.wav";
@@ -71,13 +75,15 @@ std::function<int()> add_demo(CLI::App& app) {
     req.overwrite = true;
     req.data_dir = data;
     const auto manifest = masa::cli::run_offline(req);
+    const auto report = masa::cli::write_report({req.out, std::nullopt, true});
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& st = manifest["statistics"]["level_meter"];
     std::printf("test signal: 10 s, 3 mics (aira3), noise bursts from 30°  → %s\n", input.string().c_str());
     std::printf("set Levels: %lld blocks, level_meter %.1f µs per block, %lld level messages, real-time factor %.5f\n",
                 static_cast<long long>(manifest["blocks"].get<int64_t>()), st["process_mean_us"].get<double>(),
                 static_cast<long long>(st["messages_published"].get<int64_t>()), manifest["real_time_factor"].get<double>());
-    std::printf("results: %s (audio/, topics/, manifest.json); total %.2f s\n", req.out.string().c_str(), total);
+    std::printf("results: %s (audio/, topics/, manifest.json), report %s; total %.2f s\n", req.out.string().c_str(),
+                report.html.string().c_str(), total);
     return masa::cli::kExitOk;
   };
 }

@@ -223,6 +223,31 @@ ReportResult write_report(const ReportRequest& req) {
     if (!c.series.empty()) charts.emplace_back("quality", c);
   }
 
+  // 4. Input levels (level_meter).
+  if (fs::exists(topics / "masa_levels.jsonl")) {
+    Chart c;
+    c.title = "Input levels (level_meter)";
+    c.x_label = "time (s)";
+    c.y_label = "RMS (dBFS)";
+    c.x_min = 0;
+    c.x_max = duration;
+    std::vector<ChartSeries> channels;
+    for (const auto& m : read_jsonl(topics / "masa_levels.jsonl")) {
+      const auto& rms = m["msg"]["rms_db"];
+      for (size_t ch = 0; ch < rms.size(); ++ch) {
+        if (channels.size() <= ch) {
+          channels.push_back({});
+          channels.back().name = "channel " + std::to_string(ch);
+          channels.back().color = series_color(static_cast<int>(ch));
+        }
+        channels[ch].x.push_back(m["t"].get<double>());
+        channels[ch].y.push_back(rms[ch].get<double>());
+      }
+    }
+    c.series = channels;
+    if (!c.series.empty()) charts.emplace_back("levels", c);
+  }
+
   const fs::path out_dir = req.run_dir / "report";
   fs::create_directories(out_dir);
   ReportResult result;
@@ -271,7 +296,7 @@ ReportResult write_report(const ReportRequest& req) {
     html << line;
   }
   html << "</table>\n";
-  if (charts.empty()) html << "<p>This run published none of /masa/tracks, /theta_est, /theta, /STOI, /SDR: no charts.</p>\n";
+  if (charts.empty()) html << "<p>This run published none of /masa/tracks, /theta_est, /theta, /STOI, /SDR, /masa/levels: no charts.</p>\n";
   html << "</body></html>\n";
   result.html = out_dir / "index.html";
   std::ofstream(result.html) << html.str();
