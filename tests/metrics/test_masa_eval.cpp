@@ -2,6 +2,7 @@
 // the test agent test_eval_echo: mic 0 decimated to 16 kHz and delayed by a declared latency.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -166,4 +167,15 @@ TEST_F(EvalCli, BadInputsAreNamed) {
   auto d = run_masa({"eval", "--scene", (dir / "missing").string(), "--sets", set("EchoAligned")});
   EXPECT_EQ(d.rc, 1);
   EXPECT_NE(joined(d).find((dir / "missing").string() + ": not a scene directory"), std::string::npos) << joined(d);
+}
+
+TEST_F(EvalCli, PresetWithoutTheSimulatorSaysSo) {
+  const auto& cmds = masa::cli::commands();
+  if (std::any_of(cmds.begin(), cmds.end(), [](const auto& c) { return c.name == "sim"; }))
+    GTEST_SKIP() << "this build has `masa sim`; --preset would simulate a whole scene";
+  const auto r = run_masa({"eval", "--preset", "paper", "--sets", set("EchoAligned")});
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE((r.out + r.err).find("--preset paper: this build has no `masa sim` (libs/sim)"), std::string::npos) << r.out << r.err;
+  // --scene and --preset exclude each other (usage).
+  EXPECT_EQ(run_masa({"eval", "--preset", "paper", "--scene", scene.string()}).rc, 2);
 }
