@@ -16,3 +16,7 @@ masa_test(test_masa_cli
   LABELS integration)
 target_compile_definitions(test_masa_cli PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
 add_dependencies(test_masa_cli masa)
+masa_test(test_shipped_sets
+  SOURCES test_shipped_sets.cpp
+  DEPS masa::runtime masa_agents
+  LABELS unit)
