@@ -128,7 +128,10 @@ SceneEvalResult evaluate_scene(const SceneEvalRequest& req) {
   r.preset = tj.value("preset", "");
   r.duration_s = static_cast<double>(audio.frames()) / audio.sample_rate;
   r.from_s = req.from_s < 0 ? std::max(0.0, r.duration_s + req.from_s) : req.from_s;
-  if (rec.frames.size() >= 2) r.frame_period_s = rec.frames[1].first - rec.frames[0].first;
+  // Timers fire at block starts: the mean spacing, not the first gap, is the frame period.
+  if (rec.frames.size() >= 2) {
+    r.frame_period_s = (rec.frames.back().first - rec.frames.front().first) / static_cast<double>(rec.frames.size() - 1);
+  }
   std::set<uint32_t> ids;
   std::vector<std::vector<double>> errors(truth.size());
   r.sources.resize(truth.size());

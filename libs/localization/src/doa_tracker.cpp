@@ -23,6 +23,7 @@ void DoaTracker::configure(const TrackerParams& params) {
   // Room for the clusters plus as many held tracks again (at least 4).
   const size_t slots = static_cast<size_t>(params.max_sources + std::max(4, params.max_sources));
   slots_.assign(slots, TrackSlot{});
+  active_.assign(slots, ActiveView{});
   sx_.assign(slots, 0.0);
   sy_.assign(slots, 0.0);
   n_.assign(slots, 0);
@@ -82,19 +83,27 @@ void DoaTracker::advance(double t) {
 }
 
 bool DoaTracker::assign() {
+  // Unit vectors of every active cluster's centroid and filter azimuth, once per pass.
+  int na = 0;
+  for (size_t s = 0; s < slots_.size(); ++s) {
+    if (slots_[s].state != TrackSlot::State::Active) continue;
+    const double c = deg_to_rad(slots_[s].centroid_deg);
+    const double f = deg_to_rad(slots_[s].azimuth_deg());
+    active_[static_cast<size_t>(na)] = {static_cast<int>(s), std::cos(c), std::sin(c), std::cos(f), std::sin(f)};
+    ++na;
+  }
   bool changed = false;
   for (int k = 0; k < count_; ++k) {
     const size_t i = index(k);
     int best = -1;
     double best_dot = cos_radius_;
-    for (size_t s = 0; s < slots_.size(); ++s) {
-      if (slots_[s].state != TrackSlot::State::Active) continue;
-      const double c = deg_to_rad(slots_[s].centroid_deg);
-      const double f = deg_to_rad(slots_[s].azimuth_deg());
-      const double dot = std::max(ux_[i] * std::cos(c) + uy_[i] * std::sin(c), ux_[i] * std::cos(f) + uy_[i] * std::sin(f));
+    for (int a = 0; a < na; ++a) {
+      const auto& v = active_[static_cast<size_t>(a)];
+      const int s = v.slot;
+      const double dot = std::max(ux_[i] * v.cx + uy_[i] * v.cy, ux_[i] * v.fx + uy_[i] * v.fy);
       if (dot >= best_dot) {
         best_dot = dot;
-        best = static_cast<int>(s);
+        best = s;
       }
     }
     if (label_[i] != best) changed = true;

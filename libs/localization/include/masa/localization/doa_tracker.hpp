@@ -86,6 +86,11 @@ class DoaTracker {
   size_t head_ = 0;
   int count_ = 0;
   std::vector<TrackSlot> slots_;
+  struct ActiveView {
+    int slot = 0;
+    double cx = 0, cy = 0, fx = 0, fy = 0;  // centroid and filter azimuth as unit vectors
+  };
+  std::vector<ActiveView> active_;  // scratch of assign()
   std::vector<double> sx_, sy_;  // per slot, k-means sums
   std::vector<int> n_;
   uint32_t next_id_ = 1;
