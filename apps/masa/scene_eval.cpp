@@ -112,11 +112,16 @@ int64_t audio_path_latency(const nlohmann::json& manifest, const fs::path& set_s
     }
   }
   if (!set_source.empty() && fs::exists(set_source)) {
-    const rt::SetConfig cfg = rt::load_set(set_source.string(), {});
-    for (const auto& e : cfg.audio) {
-      const auto from_agent = e.from.substr(0, e.from.find_first_of(".["));
-      const auto to_agent = e.to.substr(0, e.to.find('.'));
-      if (from_agent != "input" && own.count(from_agent)) preds[to_agent].insert(from_agent);
+    // The set file ran a moment ago, so it parses; should it have changed since, the topics
+    // alone still give the JackAudio part of the path.
+    try {
+      const rt::SetConfig cfg = rt::load_set(set_source.string(), {});
+      for (const auto& e : cfg.audio) {
+        const auto from_agent = e.from.substr(0, e.from.find_first_of(".["));
+        const auto to_agent = e.to.substr(0, e.to.find('.'));
+        if (from_agent != "input" && own.count(from_agent)) preds[to_agent].insert(from_agent);
+      }
+    } catch (const ConfigError&) {
     }
   }
   std::map<std::string, int64_t> memo;

@@ -13,6 +13,7 @@
 #include "masa/metrics/bss_eval.hpp"
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/metrics/stoi.hpp"
+#include "scene_eval.hpp"
 #include "signals.hpp"
 
 namespace fs = std::filesystem;
@@ -178,4 +179,38 @@ TEST_F(EvalCli, PresetWithoutTheSimulatorSaysSo) {
   EXPECT_NE((r.out + r.err).find("--preset paper: this build has no `masa sim` (libs/sim)"), std::string::npos) << r.out << r.err;
   // --scene and --preset exclude each other (usage).
   EXPECT_EQ(run_masa({"eval", "--preset", "paper", "--scene", scene.string()}).rc, 2);
+}
+
+TEST(EvalLatency, SumsTheAudioPathOnlyAsInLinear) {
+  // Linear's shape: soundloc → /theta_est → optimizer → /theta → beamformphase → /jackaudio →
+  // demucs → /jackaudio_filtered. Only beamformphase and demucs carry the audio.
+  const nlohmann::json manifest = {
+      {"set",
+       {{"name", "Linear"},
+        {"agents",
+         {{{"name", "soundloc"}, {"latency_samples", 1024}},
+          {{"name", "doaoptimizer_dummy"}, {"latency_samples", 0}},
+          {{"name", "beamformphase"}, {"latency_samples", 2048}},
+          {{"name", "demucs"}, {"latency_samples", 8192}}}},
+        {"topics",
+         {{{"name", "/theta_est"}, {"type", "soundloc/msg/DOA"}, {"publishers", {"soundloc"}}, {"subscribers", {"doaoptimizer_dummy"}}},
+          {{"name", "/theta"}, {"type", "std_msgs/msg/Float32"}, {"publishers", {"doaoptimizer_dummy"}}, {"subscribers", {"beamformphase"}}},
+          {{"name", "/jackaudio"}, {"type", "jack_msgs/msg/JackAudio"}, {"publishers", {"beamformphase"}}, {"subscribers", {"demucs"}}},
+          {{"name", "/jackaudio_filtered"}, {"type", "jack_msgs/msg/JackAudio"}, {"publishers", {"demucs"}}, {"subscribers", {"onlinesqa"}}}}}}}};
+  EXPECT_EQ(masa::cli::audio_path_latency(manifest, {}), 2048 + 8192);
+}
+
+TEST(EvalLatency, FollowsAudioEdgesOfTheSetFile) {
+  const fs::path dir = fs::temp_directory_path() / ("masa-eval-latency-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "chain.yaml") << "name: chain\nagents:\n  - name: a\n    type: test_passthrough\n  - name: b\n    type: test_eval_echo\n"
+                                       "audio:\n  - {from: input, to: a.in}\n  - {from: a.out, to: b.mics}\n";
+  const nlohmann::json manifest = {
+      {"set",
+       {{"name", "chain"},
+        {"agents", {{{"name", "a"}, {"latency_samples", 300}}, {{"name", "b"}, {"latency_samples", 600}}, {{"name", "c"}, {"latency_samples", 5000}}}},
+        {"topics", {{{"name", "/jackaudio_filtered"}, {"type", "jack_msgs/msg/JackAudio"}, {"publishers", {"b"}}, {"subscribers", nlohmann::json::array()}}}}}}};
+  EXPECT_EQ(masa::cli::audio_path_latency(manifest, dir / "chain.yaml"), 900);  // c is not on the path
+  EXPECT_EQ(masa::cli::audio_path_latency(manifest, {}), 600);                  // without the set file: b alone
+  fs::remove_all(dir);
 }
