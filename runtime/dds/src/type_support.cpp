@@ -10,6 +10,7 @@
 #include "Frequencies.h"
 #include "JackAudio.h"
 #include "Levels.h"
+#include "SoundClass.h"
 #include "Tracks.h"
 #include "masa/messages/messages.hpp"
 
@@ -187,6 +188,32 @@ const char* levels_from_c(const void* sp, void* mp) {
   return header_from_c(s.header, m.header);
 }
 
+// ---- masa_msgs/SoundClass
+struct SoundClassWire {
+  masa_msgs_msg_dds__SoundClass_ c;
+  FrameScratch name;
+  FrameScratch frame;
+};
+void soundclass_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::SoundClass*>(mp);
+  auto& x = *static_cast<SoundClassWire*>(w);
+  std::copy_n(m.class_name.data(), m.class_name.size(), x.name.text);
+  x.name.text[m.class_name.size()] = '\0';
+  x.c.class_name = x.name.text;
+  seq_to_c(m.decision_values, x.c.decision_values);
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* soundclass_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const masa_msgs_msg_dds__SoundClass_*>(sp);
+  auto& m = *static_cast<msg::SoundClass*>(mp);
+  const char* name = s.class_name ? s.class_name : "";
+  const size_t n = std::strlen(name);
+  if (n > m.class_name.capacity()) return "class_name is longer than 32 characters";
+  m.class_name.assign({name, n});
+  if (auto e = seq_from_c(s.decision_values, m.decision_values, "more decision values than the message holds (16)")) return e;
+  return header_from_c(s.header, m.header);
+}
+
 // The C sample must sit at the start of its wire struct: the transport hands `wire` to dds_write.
 static_assert(offsetof(DoaWire, c) == 0 && offsetof(JackAudioWire, c) == 0 && offsetof(TracksWire, c) == 0);
 
@@ -205,6 +232,8 @@ const TypeSupport kTypes[] = {
      tracks_from_c},
     {msg::Levels::kRosType, &masa_msgs_msg_dds__Levels__desc, sizeof(msg::Levels), sizeof(LevelsWire), kDepth, levels_to_c,
      levels_from_c},
+    {msg::SoundClass::kRosType, &masa_msgs_msg_dds__SoundClass__desc, sizeof(msg::SoundClass), sizeof(SoundClassWire), kDepth,
+     soundclass_to_c, soundclass_from_c},
 };
 
 }  // namespace

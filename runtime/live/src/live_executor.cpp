@@ -103,7 +103,7 @@ struct LiveExecutor::Impl {
   std::thread sender;
   std::atomic<bool> sender_running{false};
   std::atomic<bool> stopping{false};
-  int64_t sample_clock = 0;  // callback/ticker thread only
+  std::atomic<int64_t> sample_clock{0};  // written by the callback/ticker thread only
   std::vector<float> zeros;
   std::vector<std::max_align_t> transport_scratch;
   explicit Impl(size_t topics) : transport_routes(topics), topic_sequence(topics) {}
@@ -235,7 +235,7 @@ LiveExecutor::LiveExecutor(rt::Graph& graph, LiveOptions options)
           }
           // Remote messages carry no sample clock of ours: stamp them with the receiver's.
           auto* h = static_cast<MessageHeader*>(s);
-          h->published = II.sample_clock;
+          h->published = II.sample_clock.load(std::memory_order_relaxed);
           h->sequence = seq;
           std::memcpy(h + 1, m, tq.type().size);
           in->ring->commit();
@@ -280,6 +280,10 @@ std::string LiveExecutor::connect(const std::string& from, const std::string& to
   const int rc = jack_connect(impl_->client, from.c_str(), to.c_str());
   if (rc == 0 || rc == EEXIST) return "";
   return "cannot connect JACK port " + from + " to " + to + " (do both ports exist?)";
+}
+
+unsigned long LiveExecutor::process_thread() const {
+  return impl_->client != nullptr ? static_cast<unsigned long>(jack_client_thread_id(impl_->client)) : 0UL;
 }
 
 void LiveExecutor::start(const rt::ConfigureContext& base) {
@@ -460,7 +464,7 @@ void LiveExecutor::produce_period(const float* const* mic, uint32_t nframes) {
       continue;
     }
     auto* h = static_cast<TickHeader*>(s);
-    h->start = I.sample_clock;
+    h->start = I.sample_clock.load(std::memory_order_relaxed);
     h->frames = frames;
     auto* data = reinterpret_cast<float*>(h + 1);
     for (size_t k = 0; k < w->input_edges.size(); ++k) {
@@ -475,7 +479,7 @@ void LiveExecutor::produce_period(const float* const* mic, uint32_t nframes) {
     w->ticks->commit();
     w->wake.release();
   }
-  I.sample_clock += frames;
+  I.sample_clock.store(I.sample_clock.load(std::memory_order_relaxed) + frames, std::memory_order_relaxed);
   periods_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -54,6 +54,8 @@ class LiveExecutor : public rt::MessageSink {
   // Connects two JACK ports by full name; returns an error text or "" (already connected is ok).
   std::string connect(const std::string& from, const std::string& to);
   bool jack_shut_down() const { return jack_gone_.load(); }
+  // The JACK process thread (valid after start() with JACK), for tests that watch it.
+  unsigned long process_thread() const;
 
   uint64_t periods() const { return periods_.load(); }
   uint64_t xruns() const { return xruns_.load(); }
