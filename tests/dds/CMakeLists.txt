@@ -1,0 +1,29 @@
+# DDS transport tests. Loopback only: every test sets CYCLONEDDS_URI to 127.0.0.1 without
+# multicast and a private ROS_DOMAIN_ID (live_test_support.hpp).
+enable_language(C)
+find_package(CycloneDDS REQUIRED)
+set(_idl_dir "${PROJECT_SOURCE_DIR}/interfaces/idl")
+set(_idl Time Header Float32 DOA Frequencies)
+list(TRANSFORM _idl PREPEND "${_idl_dir}/")
+list(TRANSFORM _idl APPEND ".idl")
+# The ROS 2 stand-in: types without XTypes information (idlc -t), as a ROS 2 middleware has them.
+idlc_generate(TARGET masa_probe_idl FILES ${_idl} INCLUDES "${_idl_dir}" DEFAULT_EXTENSIBILITY final NO_TYPE_INFO)
+add_executable(ros2_probe ros2_probe.c)
+target_link_libraries(ros2_probe PRIVATE masa_probe_idl CycloneDDS::ddsc m)
+
+# The masa command with the test agents linked in.
+add_executable(masa_test_host "${PROJECT_SOURCE_DIR}/apps/masa/main.cpp")
+target_compile_options(masa_test_host PRIVATE ${MASA_WARNINGS})
+target_link_libraries(masa_test_host PRIVATE masa_cli masa_agents masa_test_agents)
+
+masa_test(dds_unit_test SOURCES dds_unit_test.cpp DEPS masa::dds LABELS unit)
+masa_test(dds_loopback_test SOURCES dds_loopback_test.cpp DEPS masa::dds LABELS integration TIMEOUT 60)
+target_include_directories(dds_loopback_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/live")
+masa_test(dds_ros2_probe_test SOURCES dds_ros2_probe_test.cpp DEPS nlohmann_json::nlohmann_json PkgConfig::JACK LABELS integration TIMEOUT 120)
+target_include_directories(dds_ros2_probe_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/live")
+target_compile_definitions(dds_ros2_probe_test PRIVATE MASA_TEST_HOST="$<TARGET_FILE:masa_test_host>" ROS2_PROBE="$<TARGET_FILE:ros2_probe>")
+add_dependencies(dds_ros2_probe_test masa_test_host ros2_probe)
+# The unit test reads idlc's C types of the transport itself.
+target_include_directories(dds_unit_test PRIVATE "${CMAKE_BINARY_DIR}/runtime/dds")
+add_dependencies(dds_unit_test masa_dds_idl_generate)
+
