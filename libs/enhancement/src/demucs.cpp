@@ -270,7 +270,8 @@ void DemucsMix::configure(const DemucsMixWeights& w, int max_length) {
   target_.configure(w.target, w.config, max_length, gemm_);
   interf_.configure(w.interference, w.config, max_length, gemm_);
   const int n = reserve_bottleneck(w.lstm, w.config, max_length, lstm_, gemm_);
-  const size_t D = static_cast<size_t>(w.config.bottleneck());
+  bottleneck_ = w.config.bottleneck();
+  const size_t D = static_cast<size_t>(bottleneck_);
   concat_.assign(2 * D * n, 0.0f);
   lstm_out_.assign(static_cast<size_t>(w.lstm.lstm.output_size()) * n, 0.0f);
   linear_out_.assign(2 * D * n, 0.0f);
@@ -290,7 +291,7 @@ void DemucsMix::process(std::span<const float> target, std::span<const float> in
   int fx = 0, fi = 0;
   const float* tx = target_.encode(w_->target, c, target.data(), length, fx, gemm_);
   const float* ti = interf_.encode(w_->interference, c, interference.data(), length, fi, gemm_);
-  const size_t D = static_cast<size_t>(c.bottleneck());
+  const size_t D = static_cast<size_t>(bottleneck_);
   for (int t = 0; t < fx; ++t) {  // channel concatenation [target; interference]
     std::memcpy(concat_.data() + 2 * D * t, tx + D * t, sizeof(float) * D);
     std::memcpy(concat_.data() + 2 * D * t + D, ti + D * t, sizeof(float) * D);

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <stdexcept>
+#include <string_view>
 
 #include "gemm_kernel.hpp"
 
@@ -9,10 +10,18 @@ namespace masa::nn {
 
 namespace {
 const kernel::Api& select_kernel() {
-#if defined(MASA_NN_HAVE_AVX2)
+  // MASA_NN_KERNEL=generic|avx2 caps the variant (for comparisons and for CPUs that throttle).
   const char* force = std::getenv("MASA_NN_KERNEL");
-  const bool generic = force != nullptr && std::string_view(force) == "generic";
-  if (!generic && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return kernel::kAvx2;
+  const std::string_view cap = force ? force : "";
+  (void)cap;
+#if defined(MASA_NN_HAVE_AVX512)
+  if (cap.empty() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw")) {
+    return kernel::kAvx512;
+  }
+#endif
+#if defined(MASA_NN_HAVE_AVX2)
+  if (cap != "generic" && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return kernel::kAvx2;
 #endif
   return kernel::kGeneric;
 }

@@ -21,5 +21,8 @@ extern const Api kGeneric;
 #if defined(MASA_NN_HAVE_AVX2)
 extern const Api kAvx2;
 #endif
+#if defined(MASA_NN_HAVE_AVX512)
+extern const Api kAvx512;
+#endif
 
 }  // namespace masa::nn::kernel

@@ -35,7 +35,7 @@ struct DemucsConfig {
 
   // Throws std::invalid_argument naming the bad field.
   void validate() const;
-  std::vector<int> channels() const;  // h_i, i = 0..depth−1
+  std::vector<int> channels() const;  // h_i, i = 0..depth−1 (allocates: not for process())
   int bottleneck() const { return channels().back(); }  // D
   // Smallest length ≥ length that the strided convs consume exactly (specs/models.md §1.4).
   int valid_length(int length) const;
@@ -149,6 +149,7 @@ class DemucsMix {
  private:
   const DemucsMixWeights* w_ = nullptr;
   int max_length_ = 0;
+  int bottleneck_ = 0;  // D, kept so process() need not rebuild the channel list
   nn::Gemm gemm_;
   nn::LstmState lstm_;
   detail::StackRunner target_, interf_;

@@ -33,7 +33,8 @@ class Gemm {
 // y[m] += A[m×k]·x[k], A column-major with leading dimension lda. Allocation-free.
 void gemv_accumulate(int64_t m, int64_t k, const float* a, int64_t lda, const float* x, float* y);
 
-// The kernel variant in use ("generic" or "avx2+fma"); MASA_NN_KERNEL=generic forces the baseline.
+// The kernel variant in use ("generic", "avx2+fma" or "avx512"), chosen once from the CPU's
+// features; MASA_NN_KERNEL=avx2 or =generic caps it.
 const char* kernel_name();
 
 }  // namespace masa::nn
