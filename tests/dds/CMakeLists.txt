@@ -34,3 +34,29 @@ add_dependencies(dds_ros2_probe_test masa_test_host ros2_probe)
 target_include_directories(dds_unit_test PRIVATE "${CMAKE_BINARY_DIR}/runtime/dds")
 add_dependencies(dds_unit_test masa_dds_idl_generate)
 
+# Interop with Fast DDS (Debian libfastrtps-dev + fastddsgen), when installed.
+find_package(fastrtps QUIET)
+find_package(fastcdr QUIET)
+find_program(FASTDDSGEN fastddsgen)
+if(fastrtps_FOUND AND fastcdr_FOUND AND FASTDDSGEN)
+  set(_fgen "${CMAKE_CURRENT_BINARY_DIR}/fastdds_gen")
+  set(_fsrc)
+  foreach(t Time Header Float32 DOA Frequencies)
+    list(APPEND _fsrc "${_fgen}/${t}.cxx" "${_fgen}/${t}PubSubTypes.cxx")
+  endforeach()
+  add_custom_command(OUTPUT ${_fsrc}
+    COMMAND ${CMAKE_COMMAND} -E make_directory "${_fgen}"
+    COMMAND ${FASTDDSGEN} -replace -I "${_idl_dir}" -d "${_fgen}" ${_idl}
+    DEPENDS ${_idl} COMMENT "fastddsgen (no -typeobject) for the interop probe")
+  add_executable(fastdds_probe fastdds_probe.cpp ${_fsrc})
+  target_include_directories(fastdds_probe PRIVATE "${_fgen}")
+  target_link_libraries(fastdds_probe PRIVATE fastrtps fastcdr)
+  masa_test(dds_fastdds_interop_test SOURCES dds_fastdds_interop_test.cpp DEPS nlohmann_json::nlohmann_json PkgConfig::JACK
+            LABELS integration TIMEOUT 120)
+  target_include_directories(dds_fastdds_interop_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/live")
+  target_compile_definitions(dds_fastdds_interop_test PRIVATE MASA_TEST_HOST="$<TARGET_FILE:masa_test_host>"
+                             FASTDDS_PROBE="$<TARGET_FILE:fastdds_probe>")
+  add_dependencies(dds_fastdds_interop_test masa_test_host fastdds_probe)
+else()
+  message(STATUS "Fast DDS interop test skipped: libfastrtps-dev / fastddsgen not installed")
+endif()
