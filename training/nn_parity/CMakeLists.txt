@@ -17,7 +17,10 @@ if(MASA_BUILD_TESTS)
   masa_test(demucs_torch_parity_tests
     SOURCES parity_test.cpp
     DEPS masa_demucs_torch
-    LABELS slow libtorch
+    # One label only: masa_test forwards LABELS through gtest_discover_tests' PROPERTIES, where a
+    # second list item would be read as a property name. These tests need libtorch and take
+    # 2–30 s each on a loaded 2-core box (each process loads libtorch).
+    LABELS libtorch
     TIMEOUT 120)
   target_compile_definitions(demucs_torch_parity_tests PRIVATE
     MASA_TORCH_CHECKPOINT_TOOL="$<TARGET_FILE:masa-demucs-torch-checkpoint>")
