@@ -51,7 +51,7 @@ Dataset make_set(const masa::speech::SpeechCorpus& corpus, cl::SetRole role, uin
   cl::WindowToFeatures f;
   f.configure(cl::FeatureParams{});
   Dataset d;
-  const int total = per_class * static_cast<int>(cl::kUrbanClassNames.size());
+  const int total = per_class * (static_cast<int>(cl::kUrbanClassNames.size()) - 1 + (role == cl::SetRole::heldout ? 1 : p.other_factor));
   const auto t0 = std::chrono::steady_clock::now();
   cl::generate_training_set(p, corpus, [&](std::span<const float> w, const cl::ExampleInfo& info) {
     std::vector<float> feat(f.feature_count());

@@ -18,3 +18,9 @@ masa_test(test_freqselect_allocation
   SOURCES test_freqselect_allocation.cpp
   DEPS masa_agents masa::runtime masa::urban_sounds
   LABELS unit TIMEOUT 60)
+# soundloc with and without freqselect's masks on a talker + car horn scene (docs/results/freqselect.md).
+add_executable(freqselect_scene_eval freqselect_scene_eval.cpp ${CMAKE_SOURCE_DIR}/tests/localization/far_field.cpp)
+target_compile_options(freqselect_scene_eval PRIVATE ${MASA_WARNINGS})
+target_include_directories(freqselect_scene_eval PRIVATE ${CMAKE_SOURCE_DIR}/tests/localization)
+target_compile_definitions(freqselect_scene_eval PRIVATE MASA_SOURCE_DIR="${MASA_SOURCE_DIR}")
+target_link_libraries(freqselect_scene_eval PRIVATE masa_agents masa::runtime masa::urban_sounds masa::speech_corpus masa::array_geometry)

@@ -92,9 +92,8 @@ TEST(MelFilterbank, TrianglesWithSlaneyNormalisation) {
       EXPECT_LT(f, hi);
     }
   }
-  // At 46.9 Hz per bin the lowest bands (narrower than a bin) can be empty, as in librosa.
-  EXPECT_GT(empty, 0);
-  EXPECT_LT(empty, 20);
+  // At 48 kHz / 1024 the narrowest triangles (63 Hz wide) still cover a bin: none is empty.
+  EXPECT_EQ(empty, 0);
   EXPECT_FALSE(bank.back().weights.empty());
 }
 
@@ -299,7 +298,7 @@ TEST(SpectrumToPeaks, FindsProminentTonesInTheBandOnly) {
   EXPECT_NEAR(p[0].hz, 1229, 1.0);
   EXPECT_NEAR(p[1].hz, 2478, 1.0);
   EXPECT_NEAR(p[0].level_db, 0.0, 1e-9);
-  EXPECT_NEAR(p[1].level_db, 20 * std::log10(0.1 / 0.3), 0.5);
+  EXPECT_NEAR(p[1].level_db, 20 * std::log10(0.1 / 0.3), 1.5);  // Hann scalloping, partly undone by the parabola
   // Broadband noise alone has no dominant peak.
   PowerSpectrumAverager n;
   n.configure(16384, 48000);

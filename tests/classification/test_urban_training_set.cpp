@@ -50,8 +50,12 @@ TEST(UrbanTrainingSet, LabelledWindowsAtTheirLevelsAndDeterministic) {
     float peak = 0;
     for (float v : a.windows[i]) peak = std::max(peak, std::abs(v));
     EXPECT_LE(peak, 0.99f + 1e-6f);
-    if (a.info[i].label < 5) EXPECT_EQ(a.info[i].kind.rfind(kUrbanClassNames[static_cast<size_t>(a.info[i].label)], 0), 0u) << a.info[i].kind;
-    if (!a.info[i].voice.empty()) EXPECT_NE(a.info[i].voice, "ru");
+    if (a.info[i].label < 5) {
+      EXPECT_EQ(a.info[i].kind.rfind(kUrbanClassNames[static_cast<size_t>(a.info[i].label)], 0), 0u) << a.info[i].kind;
+    }
+    if (!a.info[i].voice.empty()) {
+      EXPECT_NE(a.info[i].voice.substr(0, 2), "ru");
+    }
   }
   const auto b = collect(small(SetRole::train, 7));
   EXPECT_EQ(a.windows, b.windows);

@@ -147,6 +147,7 @@ UrbanClassifier UrbanClassifier::load(const fs::path& model_file) {
   c.model_.reset(svm_load_model(model_file.string().c_str()));
   if (!c.model_) throw fail(model_file, "not a readable libsvm model");
   c.build_dense(model_file.string());
+  c.cost_ = j.contains("svm") ? j["svm"].value("C", 0.0) : 0.0;
   return c;
 }
 
@@ -160,7 +161,6 @@ void UrbanClassifier::build_dense(const std::string& where) {
   if (!m->label || !m->nSV || m->l <= 0) throw fail("lacks labels, per-class counts or support vectors");
   nr_class_ = m->nr_class;
   gamma_ = m->param.gamma;
-  cost_ = m->param.C;
   if (!(gamma_ > 0) || !std::isfinite(gamma_)) throw fail("gamma must be positive");
   label_.assign(m->label, m->label + nr_class_);
   count_.assign(m->nSV, m->nSV + nr_class_);
@@ -266,6 +266,7 @@ void UrbanClassifier::save(const fs::path& model_file) const {
   json j = {{"format", "masa-urban-svm-1"},
             {"classes", classes_},
             {"features", {{"window_samples", fp_.window_samples}, {"fade_s", fp_.fade_s}, {"mfcc", mfcc_to_json(fp_.mfcc)}}},
+            {"svm", {{"C", cost_}, {"gamma", gamma_}}},  // C is not in libsvm's file (a training-only parameter)
             {"scaling", {{"mean", mean_}, {"scale", scale}}}};
   std::ofstream out(side);
   out << j.dump(1) << "\n";
@@ -327,6 +328,8 @@ UrbanClassifier UrbanClassifier::train(const std::vector<std::vector<float>>& fe
   tmp.classes_ = classes;
   tmp.fp_ = fp;
   tmp.mean_ = mean;
+  tmp.cost_ = sp.C;
+  tmp.gamma_ = param.gamma;
   tmp.inv_scale_.resize(d);
   for (size_t k = 0; k < d; ++k) tmp.inv_scale_[k] = 1.0 / scale[k];
   std::random_device rd;

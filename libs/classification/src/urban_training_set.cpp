@@ -146,14 +146,30 @@ void generate_training_set(const TrainingSetParams& p, const speech::SpeechCorpu
   // Speech: one long stream per voice, cut at random offsets.
   std::vector<std::string> voices = p.role == SetRole::heldout ? corpus.evaluation_voices() : corpus.training_voices();
   if (voices.empty()) throw std::runtime_error(std::string("training set: no ") + (p.role == SetRole::heldout ? "evaluation" : "training") + " voice installed");
+  // Training and validation have four talkers only, so each voice is also rendered at other
+  // rates and played back at fs: pitch and tempo scaled by 1/factor, a stand-in for other
+  // talkers (vocal tracts, speaking rates). The held-out voice is left as it is.
   std::vector<speech::SpeechCorpus::Stream> streams;
+  std::vector<std::string> stream_voice;
   for (size_t v = 0; v < voices.size(); ++v) {
     const uint64_t s = key(p.seed, 0x5BEEC4, role_key, v);
-    if (p.role == SetRole::heldout)
+    if (p.role == SetRole::heldout) {
       streams.push_back(corpus.make_stream(voices[v], p.speech_stream_s, fs, s));
-    else
-      streams.push_back(corpus.make_training_stream(voices[v], p.speech_stream_s, fs, s,
+      stream_voice.push_back(voices[v]);
+      continue;
+    }
+    for (size_t f = 0; f < p.speech_rate_factors.size(); ++f) {
+      const double factor = p.speech_rate_factors[f];
+      const int rate = static_cast<int>(std::lround(fs * factor));
+      streams.push_back(corpus.make_training_stream(voices[v], p.speech_stream_s / factor, rate, s + f,
                                                     p.role == SetRole::train ? speech::PromptSubset::train : speech::PromptSubset::validation));
+      // At fs the activity times stretch by 1/factor.
+      for (auto& [a, b] : streams.back().activity) {
+        a *= factor;
+        b *= factor;
+      }
+      stream_voice.push_back(voices[v] + (factor == 1.0 ? "" : "@" + std::to_string(factor).substr(0, 4)));
+    }
   }
 
   std::vector<float> src(seg), wet(seg), bg(seg), mixture(seg), noise(seg);
@@ -167,7 +183,8 @@ void generate_training_set(const TrainingSetParams& p, const speech::SpeechCorpu
   std::map<uint64_t, urban::UrbanSignal> clip_cache;  // the current clip per class
 
   for (int label = 0; label < n_classes; ++label) {
-    for (int i = 0; i < p.per_class; ++i) {
+    const int count = label == 5 && p.role != SetRole::heldout ? p.per_class * std::max(1, p.other_factor) : p.per_class;
+    for (int i = 0; i < count; ++i) {
       std::mt19937_64 g(key(p.seed, role_key, static_cast<uint64_t>(label), static_cast<uint64_t>(i)));
       ExampleInfo info;
       info.label = label;
@@ -215,14 +232,14 @@ void generate_training_set(const TrainingSetParams& p, const speech::SpeechCorpu
         with_speech = uniform(g, 0, 1) < p.speech_share;
       } else {  // other
         const double r = uniform(g, 0, 1);
-        if (r < 0.45) {
+        if (r < 0.55) {  // the talker alone is the commonest case in use
           with_speech = true;
           info.kind = "speech";
-        } else if (r < 0.70) {
+        } else if (r < 0.75) {
           with_speech = true;
           with_fg = true;
           fg_name = "engine_idling";
-        } else if (r < 0.88) {
+        } else if (r < 0.90) {
           with_fg = true;
           fg_name = "engine_idling";
         } else {
@@ -238,7 +255,7 @@ void generate_training_set(const TrainingSetParams& p, const speech::SpeechCorpu
       if (with_speech) {
         const size_t v = static_cast<size_t>(g() % streams.size());
         const auto& st = streams[v];
-        info.voice = voices[v];
+        info.voice = stream_voice[v];
         // An offset whose window holds speech (the stream has pauses).
         size_t start = 0;
         for (int tries = 0; tries < 20; ++tries) {

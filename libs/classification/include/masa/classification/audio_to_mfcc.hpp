@@ -6,8 +6,8 @@
 //     signal of n samples has 1 + n / hop frames; power spectrum |X|^2.
 //   * mel filterbank: librosa.filters.mel defaults — Slaney's mel scale (linear below 1 kHz,
 //     logarithmic above; htk=False), n_mels triangles between fmin and fmax, each scaled by
-//     2 / (its width in Hz) (norm='slaney'). At n_fft 1024 / 48 kHz the lowest of 128 bands
-//     are narrower than one FFT bin and stay empty, exactly as in librosa (which warns).
+//     2 / (its width in Hz) (norm='slaney'). At n_fft 1024 / 48 kHz the narrowest of 128
+//     triangles is 63 Hz wide, so each still covers at least one 46.9 Hz bin.
 //   * dB: power_to_db(ref=1, amin=1e-10, top_db=80): 10 log10(max(amin, S)), then floored at
 //     (max over the whole spectrogram - top_db).
 //   * DCT type II, orthonormal, over the mel axis; the first n_mfcc coefficients.

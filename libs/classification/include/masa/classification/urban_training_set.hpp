@@ -23,6 +23,10 @@ const char* to_string(SetRole);
 
 struct TrainingSetParams {
   int per_class = 300;          // examples per class
+  // Train/validation draw this many times per_class "other" examples: a false urban detection
+  // on plain speech masks the talker's own frequencies, the costlier mistake, so the SVM sees
+  // speech more often. The held-out set stays balanced.
+  int other_factor = 2;
   uint64_t seed = 1;
   SetRole role = SetRole::train;  // train/validation: en/es/fr/it prompts of that split; heldout: ru
   int sample_rate = 48000;
@@ -34,7 +38,10 @@ struct TrainingSetParams {
   double speech_share = 0.75;   // urban examples with a speech background
   double level_min_db = -40.0, level_max_db = -12.0;  // window RMS, dBFS
   double snr_min_db = 15.0, snr_max_db = 50.0;  // sensor noise re the window's signal
-  double speech_stream_s = 150.0;  // per voice, cut at random offsets
+  double speech_stream_s = 100.0;  // per voice, cut at random offsets
+  // Training/validation voices are also rendered at these rates and played at sample_rate
+  // (pitch and tempo x 1/factor) for talker variety; not applied to the held-out voice.
+  std::vector<double> speech_rate_factors{0.85, 1.0, 1.18};
 };
 
 struct ExampleInfo {
