@@ -113,9 +113,10 @@ int main(int argc, char** argv) {
     const double cpu_r0 = cpu_seconds(reader.pid()), cpu_w0 = cpu_seconds(writer.pid());
     masa::live::FilePlayer player("bridge_play", train);
     masa::live::PortRecorder rec("bridge_rec", {"bridge_play:out_1", "jack_write:output"}, "/tmp/bridge_characterize.wav");
-    rec.start();
-    player.connect("bridge_play:out_1", "jack_read:input_1");
+    // The train starts 0.5 s in: time enough to activate both and connect before the first burst.
     player.start();
+    player.connect("bridge_play:out_1", "jack_read:input_1");
+    rec.start();
     while (!player.finished()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::this_thread::sleep_for(std::chrono::duration<double>(b + 0.5));
     rec.stop();

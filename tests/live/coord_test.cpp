@@ -76,7 +76,9 @@ TEST_F(Coord, StartsConnectsRestartsAndStopsWithoutOrphans) {
   EXPECT_NE(coord.output().find("[coord] connected system:capture_3 -> test_block_probe:input_3"), std::string::npos)
       << coord.output();
   // Agent logs are multiplexed with their prefix.
-  EXPECT_NE(coord.output().find("[test_doa_sink] "), std::string::npos) << coord.output();
+  if (coord.output().find("[test_doa_sink] ") == std::string::npos) {
+    EXPECT_FALSE(wait_line(coord, "^\\[test_doa_sink\\] ", 10, line).empty()) << coord.output();
+  }
 
   // A crash: the coordinator restarts the agent, which is ready again within 3 s.
   pid_t sink = -1;

@@ -157,7 +157,8 @@ class Child {
 class JackDummyServer {
  public:
   JackDummyServer() {
-    name_ = "masa-test-" + std::to_string(getpid());
+    static int count = 0;
+    name_ = "masa-test-" + std::to_string(getpid()) + "-" + std::to_string(count++);
     setenv("JACK_DEFAULT_SERVER", name_.c_str(), 1);
     setenv("JACK_NO_AUDIO_RESERVATION", "1", 1);
     server_.start({"jackd", "-r", "-d", "dummy", "-r", "48000", "-p", "1024", "-C", "3", "-P", "2"});
