@@ -2,6 +2,7 @@
 // deterministic and keeps the held-out voice out of training.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -39,9 +40,9 @@ TrainingSetParams small(SetRole role, uint64_t seed) {
 
 TEST(UrbanTrainingSet, LabelledWindowsAtTheirLevelsAndDeterministic) {
   const auto a = collect(small(SetRole::train, 7));
-  ASSERT_EQ(a.windows.size(), 18u);
+  ASSERT_EQ(a.windows.size(), 21u);  // 3 per urban class, 2 x 3 "other" (other_factor)
   for (size_t i = 0; i < a.windows.size(); ++i) {
-    EXPECT_EQ(a.info[i].label, static_cast<int>(i / 3));
+    EXPECT_EQ(a.info[i].label, std::min(5, static_cast<int>(i / 3)));
     ASSERT_EQ(a.windows[i].size(), 93u * 1024u);
     const double db = 20 * std::log10(rms(a.windows[i]));
     EXPECT_NEAR(db, a.info[i].level_db, 0.01) << a.info[i].kind;
@@ -70,5 +71,6 @@ TEST(UrbanTrainingSet, HeldOutUsesTheEvaluationVoiceAndOtherSignals) {
   for (const auto& i : h.info)
     if (!i.voice.empty()) voices.insert(i.voice);
   EXPECT_EQ(voices, std::set<std::string>{"ru"});
-  for (size_t i = 0; i < t.windows.size(); ++i) EXPECT_NE(t.windows[i], h.windows[i]);
+  ASSERT_EQ(h.windows.size(), 18u);  // balanced
+  for (size_t i = 0; i < h.windows.size(); ++i) EXPECT_NE(t.windows[i], h.windows[i]);
 }
