@@ -2,11 +2,12 @@ masa_test(test_classification
   SOURCES test_classification.cpp
   DEPS masa::classification nlohmann_json::nlohmann_json
   LABELS unit TIMEOUT 60)
-# The seeded training set: deterministic, labelled, at the requested levels.
+# The seeded training set: deterministic, labelled, at the requested levels (~25 s; a cold
+# machine first decodes the five voices into the corpus cache).
 masa_test(test_urban_training_set
   SOURCES test_urban_training_set.cpp
   DEPS masa::urban_training
-  LABELS integration TIMEOUT 120)
+  LABELS integration TIMEOUT 300)
 # The agent through the offline executor with the shipped model: what it publishes and the
 # errors it gives.
 masa_test(test_freqselect_agent
