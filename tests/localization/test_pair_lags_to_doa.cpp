@@ -95,7 +95,7 @@ TEST(Coherence, NearFieldFitGivesTheAzimuthSeenFromTheOrigin) {
     worst_near = std::max(worst_near, angular_distance(rn.azimuth_deg, az));
   }
   EXPECT_GT(worst_far, 2.0);
-  EXPECT_LT(worst_near, 1.0);  // where the delays say little about range, the 2 m prior decides
+  EXPECT_LT(worst_near, 1.0);  // where the delays say little about range, the prior decides
   EXPECT_LT(worst_near, worst_far / 3);
 }
 

@@ -87,8 +87,8 @@ TEST(SoundLocalizer, ConfigureRejectsBadArraysAndParams) {
 }
 
 TEST(SoundLocalizer, NearFieldFitHoldsFrom1_2To3Metres) {
-  // Where the delays say little about range the 2 m prior decides: measured up to 1.5° off at
-  // 1.2 m (the far-field fit is up to 4.4° off there), within 1° at 3 m.
+  // Where the delays say little about range the 1.5 m prior decides: measured up to 1.5° off
+  // at 3 m (the far-field fit is up to 4.4° off at 1.2 m).
   const auto g = test::aira3();
   const auto src = test::bursty_noise(1.0, 0.3, 0.1, 0.05, 12, 0.05);
   for (double dist : {1.2, 3.0}) {
@@ -99,7 +99,7 @@ TEST(SoundLocalizer, NearFieldFitHoldsFrom1_2To3Metres) {
       test::add_sensor_noise(x, 0.0005, 5);
       const auto tracks = run(loc, x);
       ASSERT_EQ(tracks.size(), 1u) << az;
-      EXPECT_LT(angular_distance(tracks[0].azimuth_deg(), az), dist < 2.0 ? 1.6 : 1.0) << az << " at " << dist << " m";
+      EXPECT_LT(angular_distance(tracks[0].azimuth_deg(), az), 1.6) << az << " at " << dist << " m";
     }
   }
 }

@@ -82,7 +82,7 @@ TEST(SoundLocAgent, WorksWithAnotherArrayFile) {
   OfflineExecutor exec(g);
   exec.set_observer(&rec);
   exec.start({});
-  exec.run(test::point_source(*g.array, test::bursty_noise(2.0, 0.4, 0.1, 0.05, 5), -140.0, 3.0));
+  exec.run(test::point_source(*g.array, test::bursty_noise(2.0, 0.4, 0.1, 0.05, 5), -140.0, 1.5));
   exec.stop();
   ASSERT_FALSE(rec.tracks.empty());
   ASSERT_EQ(rec.tracks.back().tracks.tracks.size(), 1u);

@@ -32,7 +32,7 @@ namespace masa::localization {
 
 struct NearFieldParams {
   bool enabled = true;
-  double prior_range_m = 2.0;     // the prior's centre, as a range
+  double prior_range_m = 1.5;     // the prior's centre, as a range
   double prior_rho_sigma = 0.35;  // its spread in 1/m
   double lag_sigma = 0.25;        // delay noise assumed per pair, samples
   double min_range_m = 0.3;
