@@ -1,16 +1,57 @@
-// masa dashboard --run DIR: serve the live browser view of a run (replayed at real speed or
-// at once) on localhost.
+// masa dashboard [--run DIR]: the browser view on localhost, of the live system over DDS or of
+// a recorded run (replayed at real speed or at once).
 #include <csignal>
 #include <cstdio>
 #include <thread>
 
 #include "command_registry.hpp"
+#include "masa/dds/transport.hpp"
 #include "masa/runtime/agent.hpp"
+#include "masa/runtime/topic_type.hpp"
 #include "dashboard_server.hpp"
 
 namespace {
 
 volatile std::sig_atomic_t stop_requested = 0;
+
+bool should_stop(std::chrono::steady_clock::time_point t0, double exit_after) {
+  return stop_requested ||
+         (exit_after > 0 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(exit_after));
+}
+
+// Live: the agents' topics over DDS (ROS_DOMAIN_ID, ROS 2 names), shown as they arrive.
+template <class T>
+void listen(masa::dds::DdsTransport& dds, masa::cli::EventHub& hub, const std::string& topic,
+            std::chrono::steady_clock::time_point t0) {
+  dds.add_reader(topic, T::kRosType, [&hub, topic, t0](const void* m) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (auto e = masa::cli::dashboard_event(topic, t, masa::rt::topic_type_of<T>().to_json(m))) hub.push(*e);
+  });
+}
+
+int serve_live(const std::string& host, int port, double exit_after) {
+  masa::cli::EventHub hub;
+  masa::cli::DashboardServer server(hub, host, port);
+  const auto t0 = std::chrono::steady_clock::now();
+  masa::dds::DdsTransport dds;
+  listen<masa::msg::DOA>(dds, hub, "/theta_est", t0);
+  listen<masa::msg::Tracks>(dds, hub, "/masa/tracks", t0);
+  listen<masa::msg::Float32>(dds, hub, "/theta", t0);
+  listen<masa::msg::Float32>(dds, hub, "/STOI", t0);
+  listen<masa::msg::Float32>(dds, hub, "/SDR", t0);
+  listen<masa::msg::Frequencies>(dds, hub, "/doafrequencies", t0);
+  hub.push({{"type", "meta"}, {"t", 0.0}, {"set", "live (DDS domain " + std::to_string(dds.domain()) + ")"}});
+  server.start();
+  dds.start();
+  std::printf("dashboard: %s (live, DDS domain %d; Ctrl-C to stop)\n", server.url().c_str(), dds.domain());
+  std::fflush(stdout);
+  std::signal(SIGINT, [](int) { stop_requested = 1; });
+  std::signal(SIGTERM, [](int) { stop_requested = 1; });
+  while (!should_stop(t0, exit_after)) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  dds.stop();
+  server.stop();
+  return masa::cli::kExitOk;
+}
 
 std::function<int()> add_dashboard(CLI::App& app) {
   struct Options {
@@ -21,7 +62,7 @@ std::function<int()> add_dashboard(CLI::App& app) {
     double exit_after = 0;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("--run", o->run_dir, "a directory written by `masa run`")->required();
+  app.add_option("--run", o->run_dir, "replay a directory written by `masa run` (default: listen to the live system over DDS)");
   app.add_option("--scene", o->scene, "scene directory with truth.json (default: the input's folder)");
   app.add_option("--host", o->host, "address to listen on (loopback by default)")->capture_default_str();
   app.add_option("--port", o->port, "port (0 = any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
@@ -29,6 +70,7 @@ std::function<int()> add_dashboard(CLI::App& app) {
   app.add_flag("--at-once", o->at_once, "send the whole run at once instead of at real speed");
   app.add_option("--exit-after", o->exit_after, "stop serving after this many seconds (0 = at Ctrl-C)");
   return [=] {
+    if (o->run_dir.empty()) return serve_live(o->host, o->port, o->exit_after);
     if (!std::filesystem::exists(std::filesystem::path(o->run_dir) / "manifest.json")) {
       throw masa::rt::ConfigError(o->run_dir + ": not a run directory (no manifest.json; make one with `masa run`)");
     }
@@ -51,10 +93,7 @@ std::function<int()> add_dashboard(CLI::App& app) {
       }
     });
     const auto t0 = std::chrono::steady_clock::now();
-    while (!stop_requested) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      if (o->exit_after > 0 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(o->exit_after)) break;
-    }
+    while (!should_stop(t0, o->exit_after)) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     hub.close();
     feeder.join();
     server.stop();

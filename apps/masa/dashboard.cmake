@@ -26,3 +26,5 @@ add_custom_command(
   COMMENT "Embedding the dashboard's web assets")
 target_sources(masa_cli PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp")
 target_link_libraries(masa_cli PUBLIC PkgConfig::HTTPLIB)
+# Live mode reads the agents' topics over DDS.
+target_link_libraries(masa_cli PUBLIC masa::dds)

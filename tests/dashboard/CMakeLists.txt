@@ -6,3 +6,14 @@ masa_test(test_dashboard
   TIMEOUT 120)
 target_compile_definitions(test_dashboard PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
 add_dependencies(test_dashboard masa)
+
+# Live mode: messages published over DDS (loopback only) reach the page's event stream.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+masa_test(test_dashboard_dds
+  SOURCES test_dashboard_dds.cpp
+  DEPS masa::dds masa::runtime PkgConfig::HTTPLIB
+  LABELS integration
+  TIMEOUT 60)
+target_include_directories(test_dashboard_dds PRIVATE "${PROJECT_SOURCE_DIR}/tests/live")
+target_compile_definitions(test_dashboard_dds PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
+add_dependencies(test_dashboard_dds masa)

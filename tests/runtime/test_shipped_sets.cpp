@@ -3,6 +3,7 @@
 // builder (configure(), which may need model files, is not called here).
 #include <gtest/gtest.h>
 
+#include "masa/runtime/array_config.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/registry.hpp"
 

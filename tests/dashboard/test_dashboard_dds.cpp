@@ -1,0 +1,63 @@
+// `masa dashboard` with no --run listens to the live system over DDS: a /theta published by
+// another process on the same (loopback, private) domain shows up in the page's event stream.
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "live_test_support.hpp"
+#include "masa/dds/transport.hpp"
+#include "masa/messages/messages.hpp"
+
+namespace fs = std::filesystem;
+
+TEST(DashboardLive, ShowsThetaPublishedOverDds) {
+  masa::testing::use_loopback_dds();
+  const fs::path log = fs::temp_directory_path() / ("masa_dash_dds_" + std::to_string(::getpid()) + ".log");
+  const int rc = std::system((std::string(MASA_BINARY) + " dashboard --port 0 --exit-after 40 > " + log.string() + " 2>&1 &").c_str());
+  ASSERT_EQ(rc, 0);
+  std::string url;
+  for (int i = 0; i < 200 && url.empty(); ++i) {
+    std::ifstream in(log);
+    std::stringstream s;
+    s << in.rdbuf();
+    std::smatch m;
+    const std::string text = s.str();
+    if (std::regex_search(text, m, std::regex("dashboard: http://127\\.0\\.0\\.1:([0-9]+)/"))) url = m[1];
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_FALSE(url.empty()) << "dashboard did not start";
+  const int port = std::stoi(url);
+
+  masa::dds::DdsTransport dds;
+  const int w = dds.add_writer("/theta", masa::msg::Float32::kRosType);
+  dds.start();
+  std::atomic<bool> seen{false};
+  std::thread publisher([&] {
+    masa::msg::Float32 m;
+    m.data = 12.5f;
+    for (int i = 0; i < 200 && !seen; ++i) {
+      if (dds.matched_readers(w) > 0) dds.write(w, &m);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  httplib::Client cli("127.0.0.1", port);
+  cli.set_read_timeout(15, 0);
+  std::string stream;
+  cli.Get("/events", [&](const char* data, size_t n) {
+    stream.append(data, n);
+    if (stream.find("\"type\":\"theta\"") != std::string::npos) seen = true;
+    return !seen.load();
+  });
+  publisher.join();
+  dds.stop();
+  std::system(("pkill -f 'masa dashboard --port 0 --exit-after 40' 2>/dev/null; rm -f " + log.string()).c_str());
+  EXPECT_TRUE(seen) << stream.substr(0, 400);
+  EXPECT_NE(stream.find("\"value\":12.5"), std::string::npos);
+  EXPECT_NE(stream.find("live (DDS domain"), std::string::npos);
+}
