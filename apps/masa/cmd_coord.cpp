@@ -24,6 +24,7 @@
 #include <spdlog/spdlog.h>
 
 #include "command_registry.hpp"
+#include "dashboard_server.hpp"
 #include "live_host.hpp"
 #include "masa/live/jack_session.hpp"
 #include "masa/runtime/array_config.hpp"
@@ -409,8 +410,12 @@ std::function<int()> add_coord(CLI::App& app) {
   app.add_option("--max-restarts", r->max_restarts, "crashes within 60 s after which an agent stays down")->check(CLI::NonNegativeNumber);
   app.add_flag("--no-restart", r->no_restart, "do not restart agents that crash");
   app.add_flag("--no-jack", r->no_jack, "run the agents without JACK (message-only sets)");
+  auto dashboard = std::make_shared<bool>(false);
+  auto dashboard_port = std::make_shared<int>(8765);
+  app.add_flag("--dashboard", *dashboard, "also serve the live browser view (the set's topics over DDS)");
+  app.add_option("--dashboard-port", *dashboard_port, "port of the dashboard (0 = any free port)");
   app.footer("Logs of every agent appear on stdout prefixed with [agent]; the coordinator's own as [coord].");
-  return [r] {
+  return [r, dashboard, dashboard_port] {
     if (r->args.front() == "restart") return send_restart(*r);
     if (r->args.size() != 1) {
       std::fprintf(stderr, "usage: masa coord SET (or: masa coord restart AGENT)\n");
@@ -427,7 +432,16 @@ std::function<int()> add_coord(CLI::App& app) {
     if (set.source.empty() || !fs::exists(set.source)) throw rt::ConfigError("set " + set.name + ": the coordinator needs a set file");
     set.source = fs::absolute(set.source);
     Coordinator c(*r, std::move(set));
-    return c.run();
+    std::unique_ptr<masa::cli::LiveDashboard> dash;
+    if (*dashboard) {
+      dash = std::make_unique<masa::cli::LiveDashboard>("127.0.0.1", *dashboard_port);
+      dash->start();
+      std::printf("[coord] dashboard: %s\n", dash->url().c_str());
+      std::fflush(stdout);
+    }
+    const int rc = c.run();
+    if (dash) dash->stop();
+    return rc;
   };
 }
 

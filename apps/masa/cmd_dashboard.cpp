@@ -5,9 +5,7 @@
 #include <thread>
 
 #include "command_registry.hpp"
-#include "masa/dds/transport.hpp"
 #include "masa/runtime/agent.hpp"
-#include "masa/runtime/topic_type.hpp"
 #include "dashboard_server.hpp"
 
 namespace {
@@ -19,37 +17,16 @@ bool should_stop(std::chrono::steady_clock::time_point t0, double exit_after) {
          (exit_after > 0 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(exit_after));
 }
 
-// Live: the agents' topics over DDS (ROS_DOMAIN_ID, ROS 2 names), shown as they arrive.
-template <class T>
-void listen(masa::dds::DdsTransport& dds, masa::cli::EventHub& hub, const std::string& topic,
-            std::chrono::steady_clock::time_point t0) {
-  dds.add_reader(topic, T::kRosType, [&hub, topic, t0](const void* m) {
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (auto e = masa::cli::dashboard_event(topic, t, masa::rt::topic_type_of<T>().to_json(m))) hub.push(*e);
-  });
-}
-
 int serve_live(const std::string& host, int port, double exit_after) {
-  masa::cli::EventHub hub;
-  masa::cli::DashboardServer server(hub, host, port);
-  const auto t0 = std::chrono::steady_clock::now();
-  masa::dds::DdsTransport dds;
-  listen<masa::msg::DOA>(dds, hub, "/theta_est", t0);
-  listen<masa::msg::Tracks>(dds, hub, "/masa/tracks", t0);
-  listen<masa::msg::Float32>(dds, hub, "/theta", t0);
-  listen<masa::msg::Float32>(dds, hub, "/STOI", t0);
-  listen<masa::msg::Float32>(dds, hub, "/SDR", t0);
-  listen<masa::msg::Frequencies>(dds, hub, "/doafrequencies", t0);
-  hub.push({{"type", "meta"}, {"t", 0.0}, {"set", "live (DDS domain " + std::to_string(dds.domain()) + ")"}});
-  server.start();
-  dds.start();
-  std::printf("dashboard: %s (live, DDS domain %d; Ctrl-C to stop)\n", server.url().c_str(), dds.domain());
+  masa::cli::LiveDashboard dash(host, port);
+  dash.start();
+  std::printf("dashboard: %s (live, DDS domain %d; Ctrl-C to stop)\n", dash.url().c_str(), dash.domain());
   std::fflush(stdout);
   std::signal(SIGINT, [](int) { stop_requested = 1; });
   std::signal(SIGTERM, [](int) { stop_requested = 1; });
+  const auto t0 = std::chrono::steady_clock::now();
   while (!should_stop(t0, exit_after)) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  dds.stop();
-  server.stop();
+  dash.stop();
   return masa::cli::kExitOk;
 }
 

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <fstream>
 
+#include "masa/dds/transport.hpp"
 #include "masa/runtime/agent.hpp"
+#include "masa/runtime/topic_type.hpp"
 
 namespace masa::cli {
 
@@ -139,6 +141,44 @@ void DashboardServer::stop() {
     impl_->server.stop();
     thread_.join();
   }
+}
+
+struct LiveDashboard::Readers {
+  masa::dds::DdsTransport dds;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+
+  template <class T>
+  void listen(EventHub& hub, const std::string& topic) {
+    dds.add_reader(topic, T::kRosType, [this, &hub, topic](const void* m) {
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (auto e = dashboard_event(topic, t, rt::topic_type_of<T>().to_json(m))) hub.push(*e);
+    });
+  }
+};
+
+LiveDashboard::LiveDashboard(const std::string& host, int port)
+    : server_(hub_, host, port), readers_(std::make_unique<Readers>()) {
+  readers_->listen<msg::DOA>(hub_, "/theta_est");
+  readers_->listen<msg::Tracks>(hub_, "/masa/tracks");
+  readers_->listen<msg::Float32>(hub_, "/theta");
+  readers_->listen<msg::Float32>(hub_, "/STOI");
+  readers_->listen<msg::Float32>(hub_, "/SDR");
+  readers_->listen<msg::Frequencies>(hub_, "/doafrequencies");
+  hub_.push({{"type", "meta"}, {"t", 0.0}, {"set", "live (DDS domain " + std::to_string(readers_->dds.domain()) + ")"}});
+}
+
+LiveDashboard::~LiveDashboard() { stop(); }
+
+int LiveDashboard::domain() const { return readers_->dds.domain(); }
+
+void LiveDashboard::start() {
+  server_.start();
+  readers_->dds.start();
+}
+
+void LiveDashboard::stop() {
+  readers_->dds.stop();
+  server_.stop();
 }
 
 namespace {

@@ -58,6 +58,24 @@ class DashboardServer {
   std::thread thread_;
 };
 
+// The view of a running system: the agents' topics over DDS (ROS_DOMAIN_ID, ROS 2 names),
+// shown as they arrive. Used by `masa dashboard` and `masa coord --dashboard`.
+class LiveDashboard {
+ public:
+  LiveDashboard(const std::string& host, int port);
+  ~LiveDashboard();
+  void start();
+  void stop();
+  std::string url() const { return server_.url(); }
+  int domain() const;
+
+ private:
+  struct Readers;
+  EventHub hub_;
+  DashboardServer server_;
+  std::unique_ptr<Readers> readers_;
+};
+
 // Feeds a run directory's topics (merged by time) into the hub: at real speed × `speed`, or
 // all at once when speed is 0. The scene's truth, when known, gives the reference DOA.
 void replay_run(const std::filesystem::path& run_dir, EventHub& hub, double speed,
