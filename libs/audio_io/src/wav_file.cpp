@@ -90,6 +90,8 @@ WavWriter::WavWriter(const std::filesystem::path& path, int sample_rate, int cha
   info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
   SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
   if (f == nullptr) throw AudioFileError(path_ + ": cannot create (" + sf_strerror(nullptr) + ")");
+  // The PEAK chunk carries a timestamp: without it the same audio gives the same bytes.
+  sf_command(f, SFC_SET_ADD_PEAK_CHUNK, nullptr, SF_FALSE);
   file_ = f;
 }
 
