@@ -11,17 +11,11 @@ idlc_generate(TARGET masa_probe_idl FILES ${_idl} INCLUDES "${_idl_dir}" DEFAULT
 add_executable(ros2_probe ros2_probe.c)
 target_link_libraries(ros2_probe PRIVATE masa_probe_idl CycloneDDS::ddsc m)
 
-# The live commands of `masa` (the very same sources) with the test agents linked in. Only the
-# live subcommands, so the test host does not pull in every other command's libraries.
 set(_cli "${PROJECT_SOURCE_DIR}/apps/masa")
-add_executable(masa_test_host ${_cli}/main.cpp ${_cli}/command_registry.cpp ${_cli}/offline_run.cpp ${_cli}/live_host.cpp
-               ${_cli}/cmd_agent.cpp ${_cli}/cmd_coord.cpp ${_cli}/cmd_live.cpp ${_cli}/cmd_play.cpp ${_cli}/cmd_record.cpp)
-target_include_directories(masa_test_host PRIVATE ${_cli})
+# The masa command with the test agents linked in (every command, from the masa_cli objects).
+add_executable(masa_test_host ${_cli}/main.cpp)
 target_compile_options(masa_test_host PRIVATE ${MASA_WARNINGS})
-target_compile_definitions(masa_test_host PRIVATE MASA_GIT_HASH="test" MASA_VERSION="${PROJECT_VERSION}")
-pkg_check_modules(MASA_TEST_LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
-target_link_libraries(masa_test_host PRIVATE masa_agents masa_test_agents masa::live masa::dds masa::runtime masa::audio_io
-                      masa::dsp CLI11::CLI11 spdlog::spdlog yaml-cpp PkgConfig::MASA_TEST_LIBCRYPTO)
+target_link_libraries(masa_test_host PRIVATE masa_cli masa_agents masa_test_agents)
 
 masa_test(dds_unit_test SOURCES dds_unit_test.cpp DEPS masa::dds LABELS unit)
 masa_test(dds_loopback_test SOURCES dds_loopback_test.cpp DEPS masa::dds LABELS integration TIMEOUT 60)
