@@ -8,6 +8,7 @@
 #include "masa/dds/transport.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/topic_type.hpp"
+#include "run_report.hpp"
 
 namespace masa::cli {
 
@@ -192,21 +193,9 @@ struct Timed {
 }  // namespace
 
 void replay_run(const fs::path& run_dir, EventHub& hub, double speed, const std::optional<fs::path>& scene_dir) {
-  const fs::path manifest_path = run_dir / "manifest.json";
-  if (!fs::exists(manifest_path)) throw rt::ConfigError(run_dir.string() + ": not a run directory (no manifest.json)");
-  json manifest;
-  try {
-    std::ifstream in(manifest_path);
-    manifest = json::parse(in);
-  } catch (const json::exception& e) {
-    throw rt::ConfigError(manifest_path.string() + ": not valid JSON (" + e.what() + ")");
-  }
+  json manifest = read_run_manifest(run_dir);
   json meta{{"type", "meta"}, {"t", 0.0}, {"set", manifest["set"].value("name", "")}, {"duration", manifest["input"].value("seconds", 0.0)}};
-  std::optional<fs::path> scene = scene_dir;
-  if (!scene && manifest["input"].contains("path")) {
-    const fs::path guess = fs::path(manifest["input"]["path"].get<std::string>()).parent_path();
-    if (fs::exists(guess / "truth.json")) scene = guess;
-  }
+  const std::optional<fs::path> scene = scene_of_run(manifest, scene_dir);
   if (scene) {
     std::ifstream in(*scene / "truth.json");
     const json truth = json::parse(in, nullptr, false);

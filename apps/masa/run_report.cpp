@@ -92,27 +92,31 @@ void render_png(const fs::path& svg, const fs::path& png) {
 
 }  // namespace
 
-ReportResult write_report(const ReportRequest& req) {
-  const fs::path manifest_path = req.run_dir / "manifest.json";
+json read_run_manifest(const fs::path& run_dir) {
+  const fs::path manifest_path = run_dir / "manifest.json";
   if (!fs::exists(manifest_path)) {
-    throw rt::ConfigError(req.run_dir.string() + ": not a run directory (no manifest.json; make one with `masa run`)");
+    throw rt::ConfigError(run_dir.string() + ": not a run directory (no manifest.json; make one with `masa run`)");
   }
-  json manifest;
-  {
-    std::ifstream in(manifest_path);
-    try {
-      manifest = json::parse(in);
-    } catch (const json::exception& e) {
-      throw rt::ConfigError(manifest_path.string() + ": not valid JSON (" + e.what() + ")");
-    }
+  std::ifstream in(manifest_path);
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw rt::ConfigError(manifest_path.string() + ": not valid JSON (" + e.what() + ")");
   }
-  const double duration = manifest["input"].value("seconds", 0.0);
+}
 
-  std::optional<fs::path> scene = req.scene_dir;
-  if (!scene && manifest["input"].contains("path")) {
-    const fs::path guess = fs::path(manifest["input"]["path"].get<std::string>()).parent_path();
-    if (fs::exists(guess / "truth.json")) scene = guess;
-  }
+std::optional<fs::path> scene_of_run(const json& manifest, const std::optional<fs::path>& given) {
+  if (given) return given;
+  if (!manifest.contains("input") || !manifest["input"].contains("path")) return std::nullopt;
+  const fs::path guess = fs::path(manifest["input"]["path"].get<std::string>()).parent_path();
+  if (fs::exists(guess / "truth.json")) return guess;
+  return std::nullopt;
+}
+
+ReportResult write_report(const ReportRequest& req) {
+  json manifest = read_run_manifest(req.run_dir);
+  const double duration = manifest["input"].value("seconds", 0.0);
+  const std::optional<fs::path> scene = scene_of_run(manifest, req.scene_dir);
   std::vector<SourceTruth> truth;
   if (scene) truth = read_truth(*scene / "truth.json");
   const SourceTruth* target = nullptr;

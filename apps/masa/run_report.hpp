@@ -7,6 +7,8 @@
 #include <optional>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace masa::cli {
 
 struct ReportRequest {
@@ -22,5 +24,11 @@ struct ReportResult {
 };
 
 ReportResult write_report(const ReportRequest& request);
+
+// A run directory's manifest.json; throws ConfigError when it is missing or not JSON.
+nlohmann::json read_run_manifest(const std::filesystem::path& run_dir);
+// The scene a run came from: `given`, else the input's folder when it has a truth.json.
+std::optional<std::filesystem::path> scene_of_run(const nlohmann::json& manifest,
+                                                  const std::optional<std::filesystem::path>& given);
 
 }  // namespace masa::cli
