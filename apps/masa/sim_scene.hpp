@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "masa/sim/random_scene.hpp"
+#include "masa/scene_signals/signal_provider.hpp"
 #include "masa/sim/scene.hpp"
 
 namespace masa::cli {
@@ -29,12 +30,9 @@ sim::SceneSpec parse_scene_spec(const std::string& yaml_text, const std::string&
                                 const std::filesystem::path& data_dir, const SceneSpecOptions& options = {});
 std::vector<std::string> available_scenes(const std::filesystem::path& data_dir);
 
-struct SignalOptions {
-  std::filesystem::path sounds_root;  // empty = the corpus default (/usr/share/asterisk/sounds)
-  std::filesystem::path cache_dir;    // empty = the corpus default ($XDG_CACHE_HOME/masa)
-};
-// Speech from the asterisk prompts (opened on first use), urban sounds from the synthesizers.
-sim::SignalProvider make_signal_provider(const SignalOptions& options);
+// Speech from the asterisk prompts, urban sounds from the synthesizers (libs/scene_signals).
+using scene_signals::make_signal_provider;
+using scene_signals::SignalOptions;
 
 // truth.json of docs/scene_format.md.
 nlohmann::json scene_truth(const sim::RenderedScene& scene);

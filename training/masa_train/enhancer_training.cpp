@@ -1,0 +1,266 @@
+#include "enhancer_training.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+
+#include "demucs_torch.hpp"
+#include "masa/metrics/si_sdr.hpp"
+#include "masa/nn/safetensors.hpp"
+
+namespace masa::training {
+
+namespace {
+
+void check(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+void validate(const EnhancerTrainingOptions& o) {
+  check(o.arch == enhancement::kArchDemucs || o.arch == enhancement::kArchDemucsMix,
+        "arch: expected demucs or demucsmix, got '" + o.arch + "'");
+  o.model.validate();
+  check(o.model.chin == 1 && o.model.chout == 1, "model: the agents need a mono model (chin = chout = 1)");
+  check(o.model.sample_rate == kModelRate, "model: sample_rate must be 16000");
+  check(o.batch >= 1, "batch: must be at least 1");
+  check(o.segment_s >= 0.1 && o.segment_s < o.examples.scene.duration_s,
+        "segment: must be at least 0.1 s and shorter than the example duration");
+  check(o.learning_rate > 0, "lr: must be positive");
+  check(o.threads >= 1, "threads: must be at least 1");
+  check(o.budget.steps >= 1, "steps: must be at least 1");
+  check(o.validate_every >= 1 && o.log_every >= 1, "log/validation intervals must be at least 1");
+  check(o.validation_examples >= 1, "validation examples: at least 1");
+  for (const auto& v : o.examples.scene.voices)
+    check(v != "ru", "voices: ru is held out for evaluation; never train on it");
+  check(o.arch == enhancement::kArchDemucs || o.examples.interference,
+        "demucsmix needs the interference beam (examples.interference)");
+}
+
+torch::Tensor to_tensor(const float* x, int64_t n) {
+  return torch::from_blob(const_cast<float*>(x), {n}, torch::kFloat32).clone();
+}
+
+// The part of `m` that is not the clean signal at its best gain (specs/models.md §2.3 step 2).
+torch::Tensor residual(const torch::Tensor& m, const torch::Tensor& clean) {
+  const auto a = (m * clean).sum(-1, true) / ((clean * clean).sum(-1, true) + 1e-8);
+  return m - a * clean;
+}
+
+struct Batch {
+  torch::Tensor m, q, clean;  // (B, 1, T)
+};
+
+Batch draw_batch(const EnhancerTrainingOptions& o, const ExamplePool& pool, int64_t step, int64_t seg) {
+  std::mt19937_64 rng(derive_seed(o.seed, 3, static_cast<uint64_t>(step)));
+  const bool mix = o.arch == enhancement::kArchDemucsMix;
+  std::vector<torch::Tensor> ms, qs, cs;
+  for (int b = 0; b < o.batch; ++b) {
+    const TrainingExample* ex = nullptr;
+    size_t off = 0;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      ex = &pool[rng() % pool.size()];
+      const size_t n = ex->clean.size();
+      off = n > static_cast<size_t>(seg) ? rng() % (n - static_cast<size_t>(seg)) : 0;
+      const double t0 = static_cast<double>(off) / kModelRate;
+      if (activity_share(ex->activity, t0, t0 + o.segment_s) >= o.min_activity) break;
+    }
+    auto take = [&](const std::vector<float>& v) {
+      std::vector<float> s(static_cast<size_t>(seg), 0.0f);
+      std::copy_n(v.begin() + static_cast<std::ptrdiff_t>(off),
+                  std::min<size_t>(static_cast<size_t>(seg), v.size() - off), s.begin());
+      return to_tensor(s.data(), seg);
+    };
+    ms.push_back(take(ex->target_beam));
+    cs.push_back(take(ex->clean));
+    if (mix) qs.push_back(take(ex->interference_beam));
+  }
+  Batch out;
+  out.m = torch::stack(ms).unsqueeze(1);
+  out.clean = torch::stack(cs).unsqueeze(1);
+  if (mix) out.q = torch::stack(qs).unsqueeze(1);
+  if (!mix && o.batch > 1 && std::uniform_real_distribution<double>(0, 1)(rng) < o.remix_probability) {
+    // Remix (the denoiser's augmentation): every clean segment gets another segment's residual.
+    std::vector<int64_t> perm(static_cast<size_t>(o.batch));
+    for (int b = 0; b < o.batch; ++b) perm[static_cast<size_t>(b)] = b;
+    std::shuffle(perm.begin(), perm.end(), rng);
+    const auto noise = out.m - out.clean;
+    out.m = out.clean + noise.index_select(0, torch::tensor(perm, torch::kInt64));
+  }
+  return out;
+}
+
+struct Losses {
+  torch::Tensor total;
+  torch::Tensor speech_estimate;
+};
+
+Losses compute_loss(DemucsTorch& model, const EnhancerTrainingOptions& o, const torch::Tensor& m,
+                    const torch::Tensor& q, const torch::Tensor& clean) {
+  if (o.arch == enhancement::kArchDemucs) {
+    auto y = model->forward(m);
+    return {enhancer_loss(y, clean, o.loss), y};
+  }
+  // demucsmix (specs/models.md §2.3): the input is rebuilt as residual + clean, and the noise
+  // decoder learns the residual.
+  const auto n = residual(m, clean);
+  auto [s_hat, n_hat] = model->forward_mix(n + clean, q);
+  return {enhancer_loss(s_hat, clean, o.loss) + enhancer_loss(n_hat, n, o.loss), s_hat};
+}
+
+nlohmann::json run_validation(DemucsTorch& model, const EnhancerTrainingOptions& o,
+                              const std::vector<TrainingExample>& set) {
+  torch::NoGradGuard ng;
+  model->eval();
+  double loss = 0, sdr_in = 0, sdr_out = 0;
+  for (const auto& ex : set) {
+    const auto n = static_cast<int64_t>(ex.clean.size());
+    const auto m = to_tensor(ex.target_beam.data(), n).view({1, 1, n});
+    const auto c = to_tensor(ex.clean.data(), n).view({1, 1, n});
+    torch::Tensor q;
+    if (o.arch == enhancement::kArchDemucsMix) q = to_tensor(ex.interference_beam.data(), n).view({1, 1, n});
+    const auto l = compute_loss(model, o, m, q, c);
+    loss += l.total.item<double>();
+    const auto y = l.speech_estimate.contiguous();
+    sdr_in += metrics::si_sdr(ex.clean, ex.target_beam);
+    sdr_out += metrics::si_sdr(std::span<const float>(ex.clean),
+                               std::span<const float>(y.data_ptr<float>(), static_cast<size_t>(n)));
+  }
+  model->train();
+  const auto k = static_cast<double>(set.size());
+  return {{"loss", loss / k}, {"si_sdr_in_db", sdr_in / k}, {"si_sdr_out_db", sdr_out / k}};
+}
+
+}  // namespace
+
+std::map<std::string, std::string> enhancer_metadata(const EnhancerTrainingOptions& o, int64_t step) {
+  auto meta = o.model.to_metadata();
+  meta["architecture"] = o.arch;
+  meta["trained_by"] = "masa-train";
+  meta["training_seed"] = std::to_string(o.seed);
+  meta["training_steps"] = std::to_string(step);
+  return meta;
+}
+
+EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const ProviderFactory& providers) {
+  validate(o);
+  torch::set_num_threads(o.threads);
+  torch::manual_seed(static_cast<uint64_t>(o.seed));
+  DemucsTorch model(o.model, o.arch);
+  model->rescale_convs(o.model.rescale);
+  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.learning_rate));
+
+  TrainingRun run(o.out);
+  EnhancerTrainingResult r;
+  r.best_validation_loss = INFINITY;
+  double earlier_s = 0;
+  if (run.has_checkpoint()) {
+    if (!o.resume)
+      throw std::invalid_argument(o.out.string() + " already holds a checkpoint: pass --resume to continue it, "
+                                  "or choose another --out");
+    const auto st = run.read_state();
+    if (st.value("arch", "") != o.arch) throw std::invalid_argument("the checkpoint is of another architecture");
+    torch::load(model, (run.checkpoint_dir() / "model.pt").string());
+    torch::load(optimizer, (run.checkpoint_dir() / "optimizer.pt").string());
+    r.steps = st.at("step");
+    earlier_s = st.at("wall_s");
+    r.audio_s = st.at("audio_s");
+    r.best_validation_loss = st.at("best_validation_loss");
+    r.best_step = st.at("best_step");
+    r.best_validation = st.value("best_validation", nlohmann::json{});
+    std::printf("resuming %s at step %lld\n", o.out.c_str(), static_cast<long long>(r.steps));
+  }
+  WallClock clock(earlier_s);
+
+  std::printf("rendering %zu validation examples\n", o.validation_examples);
+  std::fflush(stdout);
+  ExampleOptions val_examples = o.examples;
+  val_examples.scene.speech_subset = "validation";
+  const auto validation = render_examples(val_examples, o.seed, 2, o.validation_examples, o.pool.threads, providers);
+  PoolOptions po = o.pool;
+  po.seed = o.seed;
+  po.stream = 1;
+  ExamplePool pool(o.examples, po, providers);
+  std::printf("rendering the example pool (%zu scenes of %.1f s)\n", po.size, o.examples.scene.duration_s);
+  std::fflush(stdout);
+  pool.advance_to(r.steps);
+
+  const auto seg = static_cast<int64_t>(std::lround(o.segment_s * kModelRate));
+  const double step_audio = static_cast<double>(o.batch) * static_cast<double>(seg) / kModelRate;
+  const int64_t first = r.steps;
+  double running = 0;
+  int running_n = 0;
+  auto save = [&](const nlohmann::json& val) {
+    const auto dir = run.checkpoint_dir();
+    nlohmann::json st = {{"arch", o.arch},
+                         {"step", r.steps},
+                         {"wall_s", clock.seconds()},
+                         {"audio_s", r.audio_s},
+                         {"best_validation_loss", r.best_validation_loss},
+                         {"best_step", r.best_step},
+                         {"best_validation", r.best_validation},
+                         {"last_validation", val},
+                         {"examples_rendered", pool.rendered()}};
+    run.checkpoint(st, [&](const std::filesystem::path& d) {
+      torch::save(model, (d / "model.pt").string());
+      torch::save(optimizer, (d / "optimizer.pt").string());
+    });
+    (void)dir;
+  };
+  auto validate_now = [&] {
+    const auto val = run_validation(model, o, validation);
+    const double vl = val.at("loss");
+    if (vl < r.best_validation_loss) {
+      r.best_validation_loss = vl;
+      r.best_step = r.steps;
+      r.best_validation = val;
+      nn::write_safetensors(o.out / "best.safetensors", model->state(), enhancer_metadata(o, r.steps));
+    }
+    run.log({{"step", r.steps}, {"validation", val}, {"wall_s", clock.seconds()}, {"audio_s", r.audio_s}});
+    std::printf("step %lld validation loss %.4f  SI-SDR %.2f -> %.2f dB  (best %.4f at step %lld)\n",
+                static_cast<long long>(r.steps), vl, val.at("si_sdr_in_db").get<double>(),
+                val.at("si_sdr_out_db").get<double>(), r.best_validation_loss, static_cast<long long>(r.best_step));
+    std::fflush(stdout);
+    save(val);
+  };
+
+  model->train();
+  while (r.steps < o.budget.steps) {
+    if (o.budget.time_limit_min > 0 && clock.seconds() >= o.budget.time_limit_min * 60.0) {
+      std::printf("time limit reached at step %lld\n", static_cast<long long>(r.steps));
+      break;
+    }
+    pool.advance_to(r.steps);
+    const Batch b = draw_batch(o, pool, r.steps, seg);
+    optimizer.zero_grad();
+    const auto l = compute_loss(model, o, b.m, b.q, b.clean);
+    l.total.backward();
+    if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), o.grad_clip);
+    optimizer.step();
+    ++r.steps;
+    r.audio_s += step_audio;
+    running += l.total.item<double>();
+    ++running_n;
+    if (r.steps % o.log_every == 0) {
+      const double seg_s = clock.this_segment();
+      const double rate = static_cast<double>(r.steps - first) * step_audio / std::max(seg_s, 1e-9);
+      const double per_step = seg_s / static_cast<double>(r.steps - first);
+      double eta = static_cast<double>(o.budget.steps - r.steps) * per_step;
+      if (o.budget.time_limit_min > 0) eta = std::min(eta, o.budget.time_limit_min * 60.0 - clock.seconds());
+      std::printf("step %lld/%lld loss %.4f  %.1f audio s/s  %.2f h of audio  ETA %s\n",
+                  static_cast<long long>(r.steps), static_cast<long long>(o.budget.steps), running / running_n, rate,
+                  r.audio_s / 3600.0, clock_text(eta).c_str());
+      std::fflush(stdout);
+      run.log({{"step", r.steps}, {"loss", running / running_n}, {"audio_s_per_s", rate}, {"wall_s", clock.seconds()}});
+      running = 0;
+      running_n = 0;
+    }
+    if (r.steps % o.validate_every == 0) validate_now();
+  }
+  if (r.steps % o.validate_every != 0 || r.steps == first) validate_now();
+  r.wall_s = clock.seconds();
+  return r;
+}
+
+}  // namespace masa::training

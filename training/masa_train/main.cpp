@@ -1,0 +1,236 @@
+// masa-train: trains the project's own models on simulated scenes (specs/models.md §5.5–5.6).
+//   masa-train demucs    --out DIR [--steps N] [--time-limit MIN] [--export models/demucs-small.safetensors]
+//   masa-train demucsmix --out DIR ...
+//   masa-train eval-enhancer --model FILE [--scenes N] [--voices ru]
+// Long runs belong in the background (nohup ... &); a killed run continues with --resume.
+#include <CLI/CLI.hpp>
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "enhancer_evaluation.hpp"
+#include "enhancer_training.hpp"
+#include "masa/runtime/array_config.hpp"
+#include "masa/scene_signals/signal_provider.hpp"
+#include "training_run.hpp"
+
+namespace fs = std::filesystem;
+using namespace masa;
+using namespace masa::training;
+
+namespace {
+
+std::string command_line(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    if (i == 0) a = fs::path(a).filename().string();
+    s += (i ? " " : "") + a;
+  }
+  return s;
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// Scene and beamformer choices shared by every command.
+struct SceneArgs {
+  std::string arrays = "aira3,testbench,8soundusb_carboard";
+  std::string voices = "en,es,fr,it";
+  std::string methods = "phase";
+  double duration_s = 6.0;
+  double min_error = 0.0, max_error = 0.0;
+
+  void add(CLI::App& app) {
+    app.add_option("--arrays", arrays, "arrays to simulate (names or YAML paths), one drawn per scene")
+        ->capture_default_str();
+    app.add_option("--voices", voices, "speech voices (training: never ru)")->capture_default_str();
+    app.add_option("--methods", methods, "beamformers: phase, mvdr (one drawn per scene)")->capture_default_str();
+    app.add_option("--duration", duration_s, "seconds per simulated scene")->capture_default_str();
+    app.add_option("--min-steering-error", min_error, "smallest |steering error| (degrees)")->capture_default_str();
+    app.add_option("--max-steering-error", max_error, "largest |steering error| (degrees)")->capture_default_str();
+  }
+  ExampleOptions build(bool interference) const {
+    ExampleOptions e;
+    const fs::path data = rt::default_data_dir();
+    for (const auto& a : split(arrays)) e.arrays.push_back(rt::load_array(a, data));
+    e.scene.voices = split(voices);
+    e.scene.duration_s = duration_s;
+    e.min_steering_error_deg = min_error;
+    e.max_steering_error_deg = max_error;
+    e.methods.clear();
+    for (const auto& m : split(methods)) {
+      if (m == "phase") e.methods.push_back(beamforming::Method::PhaseMask);
+      else if (m == "mvdr") e.methods.push_back(beamforming::Method::Mvdr);
+      else throw CLI::ValidationError("--methods", "expected phase or mvdr, got '" + m + "'");
+    }
+    if (e.methods.empty()) throw CLI::ValidationError("--methods", "give at least one beamformer");
+    e.interference = interference;
+    return e;
+  }
+};
+
+ProviderFactory providers() {
+  return [] { return scene_signals::make_signal_provider({}); };
+}
+
+struct EnhancerArgs {
+  EnhancerTrainingOptions o;
+  SceneArgs scene;
+  std::string out, export_to;
+  int hidden = 16, depth = 4, resample = 1, lstm_layers = 2;
+  size_t pool = 128;
+
+  void add(CLI::App& app) {
+    app.add_option("--out", out, "run folder (checkpoints, log.jsonl, best.safetensors)")->required();
+    app.add_option("--export", export_to, "copy the best model here at the end (+ .training.json)");
+    app.add_option("--steps", o.budget.steps, "training steps")->capture_default_str();
+    app.add_option("--time-limit", o.budget.time_limit_min, "stop after this many minutes (0 = none)")
+        ->capture_default_str();
+    app.add_flag("--resume", o.resume, "continue the checkpoint in --out");
+    app.add_option("--seed", o.seed, "seed of the weights, the scenes and the batches")->capture_default_str();
+    app.add_option("--threads", o.threads, "torch threads")->capture_default_str();
+    app.add_option("--batch", o.batch, "segments per step")->capture_default_str();
+    app.add_option("--segment", o.segment_s, "seconds per training segment")->capture_default_str();
+    app.add_option("--lr", o.learning_rate, "Adam learning rate")->capture_default_str();
+    app.add_option("--grad-clip", o.grad_clip, "max gradient norm (0 = off)")->capture_default_str();
+    app.add_option("--hidden", hidden, "H: channels of the first level")->capture_default_str();
+    app.add_option("--depth", depth, "L: levels")->capture_default_str();
+    app.add_option("--resample", resample, "R: 1, 2 or 4")->capture_default_str();
+    app.add_option("--lstm-layers", lstm_layers, "LSTM layers")->capture_default_str();
+    app.add_option("--pool", pool, "scenes held in memory")->capture_default_str();
+    app.add_option("--refresh", o.pool.refresh_every, "steps per newly rendered scene (0 = never)")
+        ->capture_default_str();
+    app.add_option("--render-threads", o.pool.threads, "threads for the first fill")->capture_default_str();
+    app.add_option("--validation-examples", o.validation_examples, "held-out scenes")->capture_default_str();
+    app.add_option("--validate-every", o.validate_every, "steps between validations and checkpoints")
+        ->capture_default_str();
+    app.add_option("--log-every", o.log_every, "steps between progress lines")->capture_default_str();
+    app.add_option("--stft-factor", o.loss.factor_sc, "factor of both MR-STFT terms")->capture_default_str();
+    scene.add(app);
+  }
+};
+
+int run_enhancer(const std::string& arch, EnhancerArgs& a, const std::string& cmd) {
+  auto& o = a.o;
+  o.arch = arch;
+  o.out = a.out;
+  o.model.hidden = a.hidden;
+  o.model.depth = a.depth;
+  o.model.resample = a.resample;
+  o.model.lstm_layers = a.lstm_layers;
+  o.loss.factor_mag = o.loss.factor_sc;
+  o.pool.size = a.pool;
+  o.examples = a.scene.build(arch == enhancement::kArchDemucsMix);
+  o.examples.scene.duration_s = a.scene.duration_s;
+  const auto r = train_enhancer(o, providers());
+  nlohmann::json card = {{"command", cmd},
+                         {"architecture", arch},
+                         {"config", o.model.to_metadata()},
+                         {"seed", o.seed},
+                         {"steps", r.steps},
+                         {"batch", o.batch},
+                         {"segment_s", o.segment_s},
+                         {"learning_rate", o.learning_rate},
+                         {"wall_s", r.wall_s},
+                         {"audio_hours_seen", r.audio_s / 3600.0},
+                         {"best_step", r.best_step},
+                         {"best_validation", r.best_validation},
+                         {"machine", {{"cpu", cpu_model()}, {"cores", std::thread::hardware_concurrency()}}},
+                         {"data",
+                          {{"scenes", "masa random scenes (libs/sim random_scene), " + a.scene.voices + " voices"},
+                           {"arrays", a.scene.arrays},
+                           {"beamformers", a.scene.methods},
+                           {"scene_duration_s", a.scene.duration_s},
+                           {"steering_error_deg", {a.scene.min_error, a.scene.max_error}},
+                           {"target", "the target's reverberant image at the reference mic, 16 kHz"}}}};
+  TrainingRun::write_json(fs::path(a.out) / "training.json", card);
+  std::printf("done: %lld steps, %s, %.2f h of audio; best validation at step %lld\n",
+              static_cast<long long>(r.steps), clock_text(r.wall_s).c_str(), r.audio_s / 3600.0,
+              static_cast<long long>(r.best_step));
+  if (!a.export_to.empty()) {
+    fs::create_directories(fs::path(a.export_to).parent_path().empty() ? fs::path(".")
+                                                                        : fs::path(a.export_to).parent_path());
+    fs::copy_file(fs::path(a.out) / "best.safetensors", a.export_to, fs::copy_options::overwrite_existing);
+    fs::path side = a.export_to;
+    side.replace_extension(".training.json");
+    TrainingRun::write_json(side, card);
+    std::printf("exported %s and %s\n", a.export_to.c_str(), side.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"masa-train: trains MASA's enhancers and quality estimator on simulated scenes"};
+  app.require_subcommand(1);
+  const std::string cmd = command_line(argc, argv);
+
+  EnhancerArgs demucs_args, mix_args;
+  auto* demucs = app.add_subcommand("demucs", "train the demucs enhancer on beamformer output");
+  demucs_args.add(*demucs);
+  auto* mix = app.add_subcommand("demucsmix", "train demucsmix (target + interference beams, two decoders)");
+  mix_args.add(*mix);
+
+  std::string model, eval_out;
+  SceneArgs eval_scene;
+  eval_scene.voices = "ru";
+  size_t eval_scenes = 24;
+  uint64_t eval_seed = 77;
+  int eval_block = 8192;
+  auto* eval = app.add_subcommand("eval-enhancer", "score an enhancer with the engine on held-out scenes");
+  eval->add_option("--model", model, "safetensors file")->required()->check(CLI::ExistingFile);
+  eval->add_option("--scenes", eval_scenes, "scenes to evaluate on")->capture_default_str();
+  eval->add_option("--seed", eval_seed, "seed of the evaluation scenes")->capture_default_str();
+  eval->add_option("--block", eval_block, "samples per model call")->capture_default_str();
+  eval->add_option("--json", eval_out, "write the per-scene results here");
+  eval_scene.duration_s = 10.0;
+  eval_scene.add(*eval);
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*demucs) return run_enhancer(enhancement::kArchDemucs, demucs_args, cmd);
+    if (*mix) return run_enhancer(enhancement::kArchDemucsMix, mix_args, cmd);
+    if (*eval) {
+      const bool is_mix = nn::SafeTensors::load(model).meta("architecture") == enhancement::kArchDemucsMix;
+      const auto examples = eval_scene.build(is_mix);
+      // Stream 4: evaluation scenes never overlap the training (1) or validation (2) streams.
+      const auto set = render_examples(examples, eval_seed, 4, eval_scenes, 2, providers());
+      const auto result = evaluate_enhancer({model, eval_block}, set);
+      const auto& m = result.at("mean");
+      std::printf("%s on %zu scenes (%s): SI-SDR %.2f -> %.2f dB (%+.2f), STOI %.3f -> %.3f (%+.3f)\n", model.c_str(),
+                  set.size(), eval_scene.voices.c_str(), m.at("si_sdr_in_db").get<double>(),
+                  m.at("si_sdr_out_db").get<double>(), m.at("si_sdr_gain_db").get<double>(),
+                  m.at("stoi_in").get<double>(), m.at("stoi_out").get<double>(), m.at("stoi_gain").get<double>());
+      if (!eval_out.empty()) TrainingRun::write_json(eval_out, result);
+      return 0;
+    }
+  } catch (const CLI::Error& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "masa-train: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

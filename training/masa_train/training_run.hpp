@@ -1,0 +1,66 @@
+#pragma once
+// What every training command shares: the output folder layout, checkpoints that survive a
+// kill (written to a temporary folder, then renamed), progress lines and the JSON log.
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace masa::training {
+
+struct RunBudget {
+  int64_t steps = 1000;
+  double time_limit_min = 0.0;  // 0 = none; the run stops at the first step past it
+};
+
+// out/checkpoint/{model.pt, optimizer.pt, state.json}; out/log.jsonl; out/best.safetensors.
+class TrainingRun {
+ public:
+  explicit TrainingRun(std::filesystem::path out);
+  const std::filesystem::path& out() const { return out_; }
+  std::filesystem::path checkpoint_dir() const { return out_ / "checkpoint"; }
+  bool has_checkpoint() const;
+  nlohmann::json read_state() const;
+  // Writes the files `write(dir)` puts in dir, plus state.json, atomically replacing the old ones.
+  template <class WriteFiles>
+  void checkpoint(const nlohmann::json& state, WriteFiles write) {
+    const auto tmp = out_ / "checkpoint.tmp";
+    std::filesystem::remove_all(tmp);
+    std::filesystem::create_directories(tmp);
+    write(tmp);
+    write_json(tmp / "state.json", state);
+    const auto old = out_ / "checkpoint.old";
+    std::filesystem::remove_all(old);
+    if (std::filesystem::exists(checkpoint_dir())) std::filesystem::rename(checkpoint_dir(), old);
+    std::filesystem::rename(tmp, checkpoint_dir());
+    std::filesystem::remove_all(old);
+  }
+  void log(const nlohmann::json& line);
+  static void write_json(const std::filesystem::path& path, const nlohmann::json& j);
+
+ private:
+  std::filesystem::path out_;
+  std::ofstream log_;
+};
+
+// "1:02:03" for ETA lines.
+std::string clock_text(double seconds);
+
+// Seconds since construction, plus what earlier (resumed) segments of the run took.
+class WallClock {
+ public:
+  explicit WallClock(double earlier_s = 0.0) : earlier_(earlier_s), start_(std::chrono::steady_clock::now()) {}
+  double seconds() const {
+    return earlier_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  double this_segment() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+ private:
+  double earlier_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace masa::training
