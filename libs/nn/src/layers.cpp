@@ -282,15 +282,16 @@ void LstmState::forward(const Lstm& lstm, const float* x, int frames, float* y) 
 }
 
 // ---------------------------------------------------------------- GRU
-Gru Gru::load(const SafeTensors& st, const std::string& prefix, int input, int hidden) {
+Gru Gru::load(const SafeTensors& st, const std::string& prefix, int input, int hidden, bool reverse) {
   Gru g;
   g.input = input;
   g.hidden = hidden;
   const int64_t r = 3LL * hidden;
-  g.w_ih = RowMajorMap(st.get(prefix + ".weight_ih_l0", {r, input}).data.data(), r, input);
-  g.w_hh = RowMajorMap(st.get(prefix + ".weight_hh_l0", {r, hidden}).data.data(), r, hidden);
-  g.b_ih = to_vector(st.get(prefix + ".bias_ih_l0", {r}));
-  g.b_hh = to_vector(st.get(prefix + ".bias_hh_l0", {r}));
+  const std::string sfx = reverse ? "_l0_reverse" : "_l0";
+  g.w_ih = RowMajorMap(st.get(prefix + ".weight_ih" + sfx, {r, input}).data.data(), r, input);
+  g.w_hh = RowMajorMap(st.get(prefix + ".weight_hh" + sfx, {r, hidden}).data.data(), r, hidden);
+  g.b_ih = to_vector(st.get(prefix + ".bias_ih" + sfx, {r}));
+  g.b_hh = to_vector(st.get(prefix + ".bias_hh" + sfx, {r}));
   return g;
 }
 
@@ -303,12 +304,14 @@ void GruState::reserve(const Gru& gru, int max_frames) {
 
 void GruState::reset() { h_.setZero(); }
 
-void GruState::forward(const Gru& gru, const float* x, int frames, float* y) {
+void GruState::forward(const Gru& gru, const float* x, int frames, float* y, int ldy, bool reverse) {
   if (frames > gi_.cols()) throw std::logic_error("GruState: more frames than reserved");
   const int H = gru.hidden;
+  if (ldy == 0) ldy = H;
   fill_bias(gru.b_ih, frames, gi_.data());
   gemm_.run(3 * H, frames, gru.input, gru.w_ih.data(), 3 * H, x, gru.input, gi_.data(), 3 * H);
-  for (int t = 0; t < frames; ++t) {
+  for (int step = 0; step < frames; ++step) {
+    const int t = reverse ? frames - 1 - step : step;
     gh_ = gru.b_hh;
     gemv_accumulate(3 * H, H, gru.w_hh.data(), 3 * H, h_.data(), gh_.data());
     const float* gi = gi_.data() + static_cast<size_t>(t) * 3 * H;
@@ -317,18 +320,19 @@ void GruState::forward(const Gru& gru, const float* x, int frames, float* y) {
       const float n = std::tanh(gi[2 * H + j] + r * gh_[2 * H + j]);
       h_[j] = (1.0f - z) * n + z * h_[j];
     }
-    std::memcpy(y + static_cast<size_t>(t) * H, h_.data(), sizeof(float) * H);
+    std::memcpy(y + static_cast<size_t>(t) * ldy, h_.data(), sizeof(float) * H);
   }
 }
 
 // ---------------------------------------------------------------- attention pooling
-AttentionPooling AttentionPooling::load(const SafeTensors& st, const std::string& prefix, int channels, int attention) {
+AttentionPooling AttentionPooling::load(const SafeTensors& st, const std::string& prefix, int channels, int attention,
+                                        const std::string& score) {
   AttentionPooling p;
   p.channels = channels;
   p.attention = attention;
   p.w = RowMajorMap(st.get(prefix + ".proj.weight", {attention, channels}).data.data(), attention, channels);
   p.b = to_vector(st.get(prefix + ".proj.bias", {attention}));
-  p.v = to_vector(st.get(prefix + ".score.weight", {1, attention}));
+  p.v = to_vector(st.get(prefix + "." + score + ".weight", {1, attention}));
   return p;
 }
 

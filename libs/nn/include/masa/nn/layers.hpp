@@ -148,14 +148,19 @@ struct Gru {
   int input = 0, hidden = 0;
   Matrix w_ih, w_hh;  // (3H × in), (3H × H)
   Vector b_ih, b_hh;
-  static Gru load(const SafeTensors& st, const std::string& prefix, int input, int hidden);  // one layer, l0
+  // One layer: keys prefix.weight_ih_l0 … or, with reverse, the backward direction's
+  // prefix.weight_ih_l0_reverse … of a bidirectional torch GRU.
+  static Gru load(const SafeTensors& st, const std::string& prefix, int input, int hidden, bool reverse = false);
 };
 
 class GruState {
  public:
   void reserve(const Gru& gru, int max_frames);
   void reset();
-  void forward(const Gru& gru, const float* x, int frames, float* y);  // carries h across calls
+  // x (input × frames) → y (hidden × frames, frame t at y + t·ldy; ldy 0 means hidden), carrying
+  // h across calls. reverse steps from the last frame to the first, as the backward half of a
+  // bidirectional GRU does after reset(); ldy = 2·hidden lets both halves write one (2H × frames) map.
+  void forward(const Gru& gru, const float* x, int frames, float* y, int ldy = 0, bool reverse = false);
 
  private:
   Vector h_, gh_;
@@ -170,7 +175,9 @@ struct AttentionPooling {
   Matrix w;  // (A × C)
   Vector b;  // (A)
   Vector v;  // (A)
-  static AttentionPooling load(const SafeTensors& st, const std::string& prefix, int channels, int attention);
+  // Keys prefix.proj.weight, prefix.proj.bias and prefix.<score>.weight (1 × A, no bias).
+  static AttentionPooling load(const SafeTensors& st, const std::string& prefix, int channels, int attention,
+                               const std::string& score = "score");
 };
 
 // Pools frames given in chunks with an online softmax (running maximum), so the result over
