@@ -2,6 +2,7 @@
 // calls against one call over the whole signal.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -293,6 +294,35 @@ TEST(Layers, GruMatchesDefinitionAndStreams) {
     pos += len;
   }
   EXPECT_LT(max_abs_diff(streamed.data(), whole.data(), whole.size()), 1e-5);
+}
+
+TEST(Layers, GruReverseDirectionRunsBackwardsIntoAStridedMap) {
+  // The backward half of a bidirectional GRU over x equals the forward pass over x reversed in
+  // time, read back reversed; with ldy = 2H it lands in the upper half of each output frame.
+  const int in = 5, H = 4, T = 37;
+  SafeTensors st;
+  st.mutable_tensors()["g.weight_ih_l0_reverse"] = rand_tensor({3 * H, in});
+  st.mutable_tensors()["g.weight_hh_l0_reverse"] = rand_tensor({3 * H, H});
+  st.mutable_tensors()["g.bias_ih_l0_reverse"] = rand_tensor({3 * H});
+  st.mutable_tensors()["g.bias_hh_l0_reverse"] = rand_tensor({3 * H});
+  Gru gru = Gru::load(st, "g", in, H, true);
+  EXPECT_THROW(Gru::load(st, "g", in, H, false), WeightError);
+  auto x = rand_vec(static_cast<size_t>(in) * T);
+  std::vector<float> xr(x.size());
+  for (int t = 0; t < T; ++t)
+    std::copy_n(x.data() + static_cast<size_t>(T - 1 - t) * in, in, xr.data() + static_cast<size_t>(t) * in);
+  GruState s;
+  s.reserve(gru, T);
+  std::vector<float> fwd(static_cast<size_t>(H) * T), both(static_cast<size_t>(2 * H) * T, -7.0f);
+  s.forward(gru, xr.data(), T, fwd.data());
+  s.reset();
+  s.forward(gru, x.data(), T, both.data() + H, 2 * H, true);
+  for (int t = 0; t < T; ++t) {
+    for (int j = 0; j < H; ++j) {
+      EXPECT_EQ(both[static_cast<size_t>(t) * 2 * H + H + j], fwd[static_cast<size_t>(T - 1 - t) * H + j]);
+      EXPECT_EQ(both[static_cast<size_t>(t) * 2 * H + j], -7.0f) << "lower half untouched";
+    }
+  }
 }
 
 TEST(Layers, AttentionPoolingMatchesSoftmaxAndStreams) {
