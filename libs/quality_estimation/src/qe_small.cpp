@@ -125,24 +125,46 @@ QeSmallWeights QeSmallWeights::load(const nn::SafeTensors& st) {
 QeSmallWeights QeSmallWeights::load(const std::filesystem::path& path) { return load(nn::SafeTensors::load(path)); }
 
 // ---------------------------------------------------------------- QeSmall
-QeSmall::QeSmall() = default;
-QeSmall::~QeSmall() { release(); }
+// The 512-point real FFT of one analysis frame: input and output buffers from fftwf_malloc (SIMD
+// alignment) and a plan made once for them.
+struct QeSmall::Fft {
+  float* in = nullptr;
+  fftwf_complex* out = nullptr;
+  fftwf_plan plan = nullptr;
+  Fft() {
+    in = static_cast<float*>(fftwf_malloc(sizeof(float) * kQeFft));
+    out = static_cast<fftwf_complex*>(fftwf_malloc(sizeof(fftwf_complex) * kQeBins));
+    if (!in || !out) {
+      fftwf_free(in);
+      fftwf_free(out);
+      throw std::bad_alloc();
+    }
+    std::fill(in, in + kQeFft, 0.0f);  // the 112 samples around the 400-sample window stay zero
+    // FFTW_ESTIMATE: the plan (and so every result bit) does not depend on timing measurements.
+    plan = fftwf_plan_dft_r2c_1d(kQeFft, in, out, FFTW_ESTIMATE);
+    if (!plan) {
+      fftwf_free(in);
+      fftwf_free(out);
+      throw std::runtime_error("QeSmall: FFTW could not plan a 512-point real FFT");
+    }
+  }
+  ~Fft() {
+    fftwf_destroy_plan(plan);
+    fftwf_free(in);
+    fftwf_free(out);
+  }
+  Fft(const Fft&) = delete;
+  Fft& operator=(const Fft&) = delete;
+};
 
-void QeSmall::release() {
-  if (plan_) fftwf_destroy_plan(static_cast<fftwf_plan>(plan_));
-  if (fft_in_) fftwf_free(fft_in_);
-  if (fft_out_) fftwf_free(fft_out_);
-  plan_ = nullptr;
-  fft_in_ = nullptr;
-  fft_out_ = nullptr;
-}
+QeSmall::QeSmall() = default;
+QeSmall::~QeSmall() = default;
 
 void QeSmall::configure(const QeSmallWeights& w, int max_samples) {
   if (max_samples < kQeMinSamples) {
     throw std::invalid_argument("QeSmall: max_samples is " + std::to_string(max_samples) + ", expected >= " +
                                 std::to_string(kQeMinSamples));
   }
-  release();
   w_ = &w;
   max_samples_ = max_samples;
   frames_ = 0;
@@ -183,13 +205,7 @@ void QeSmall::configure(const QeSmallWeights& w, int max_samples) {
   pooled_.assign(kFeatures, 0.0f);
   hidden_.assign(kQeHeadHidden, 0.0f);
 
-  fft_in_ = static_cast<float*>(fftwf_malloc(sizeof(float) * kQeFft));
-  fft_out_ = fftwf_malloc(sizeof(fftwf_complex) * kQeBins);
-  if (!fft_in_ || !fft_out_) throw std::bad_alloc();
-  // FFTW_ESTIMATE: the plan (and so every result bit) does not depend on timing measurements.
-  plan_ = fftwf_plan_dft_r2c_1d(kQeFft, fft_in_, static_cast<fftwf_complex*>(fft_out_), FFTW_ESTIMATE);
-  if (!plan_) throw std::runtime_error("QeSmall: FFTW could not plan a 512-point real FFT");
-  std::fill(fft_in_, fft_in_ + kQeFft, 0.0f);
+  fft_ = std::make_unique<Fft>();
 
   w.conv1.reserve(gemm_, F);
   w.conv2.reserve(gemm_, F2);
@@ -219,13 +235,14 @@ void QeSmall::log_mel(std::span<const float> x, int frames) {
   }
   // The 400-sample window sits centred in the 512-sample frame, as torch.stft pads a shorter window.
   constexpr int offset = (kQeFft - kQeWindow) / 2;
-  auto* spec = static_cast<fftwf_complex*>(fft_out_);
+  float* fft_in = fft_->in;
+  const fftwf_complex* spec = fft_->out;
   const float* mean = w_->feature_mean.data();
   const float* sd = w_->feature_std.data();
   for (int t = 0; t < frames; ++t) {
     const float* frame = p + static_cast<size_t>(t) * kQeHop + offset;
-    for (int n = 0; n < kQeWindow; ++n) fft_in_[offset + n] = frame[n] * window_[static_cast<size_t>(n)];
-    fftwf_execute(static_cast<fftwf_plan>(plan_));
+    for (int n = 0; n < kQeWindow; ++n) fft_in[offset + n] = frame[n] * window_[static_cast<size_t>(n)];
+    fftwf_execute(fft_->plan);
     for (int k = 0; k < kQeBins; ++k) power_[static_cast<size_t>(k)] = spec[k][0] * spec[k][0] + spec[k][1] * spec[k][1];
     float* out = mel_.data() + static_cast<size_t>(t + kPad) * kQeMels;
     for (int b = 0; b < kQeMels; ++b) {

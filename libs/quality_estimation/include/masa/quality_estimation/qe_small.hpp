@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -111,13 +112,11 @@ class QeSmall {
   std::vector<float> conv2_out_;         // kQeConvChannels × frames2
   std::vector<float> gru_out_;           // 2·kQeGruHidden × frames2
   std::vector<float> pooled_, hidden_;   // 128, 64
-  float* fft_in_ = nullptr;              // fftwf_malloc'ed, kQeFft
-  void* fft_out_ = nullptr;              // fftwf_complex[kQeBins]
-  void* plan_ = nullptr;
+  struct Fft;                            // FFTW plan and its aligned buffers (keeps fftw3.h out of here)
+  std::unique_ptr<Fft> fft_;
   nn::Gemm gemm_;
   nn::GruState gru_forward_, gru_reverse_;
   nn::AttentionPoolingState att_stoi_, att_sisdr_;
-  void release();
 };
 
 }  // namespace masa::quality
