@@ -52,10 +52,16 @@ std::vector<float> speech_like(int n, uint32_t seed) {
   return x;
 }
 
-training::QeTorch random_model(uint64_t seed, bool feature_norm) {
+// weight_gain > 1 makes the random net far more input-sensitive than PyTorch's default init (whose
+// scores barely move between inputs), so the comparison of outputs is not trivially met.
+training::QeTorch random_model(uint64_t seed, bool feature_norm, double weight_gain = 1.0) {
   torch::manual_seed(seed);
   training::QeTorch m;
   if (feature_norm) m->set_feature_norm(torch::randn({64}) - 5.0, torch::rand({64}) * 2.0 + 0.5);
+  if (weight_gain != 1.0) {
+    torch::NoGradGuard ng;
+    for (auto& p : m->parameters()) p.mul_(weight_gain);
+  }
   m->eval();
   return m;
 }
@@ -64,6 +70,7 @@ struct Case {
   const char* name;
   int length;
   bool speech;
+  double weight_gain = 1.0;
 };
 }  // namespace
 
@@ -73,7 +80,7 @@ TEST_P(QeParity, EngineMatchesLibtorch) {
   torch::NoGradGuard ng;
   torch::set_num_threads(1);
   const Case& k = GetParam();
-  auto model = random_model(17, true);
+  auto model = random_model(17, true, k.weight_gain);
   const auto path = tmp(std::string(k.name) + ".safetensors");
   training::save_qe_safetensors(model, path, {{"note", "parity test"}});
   const auto w = quality::QeSmallWeights::load(path);
@@ -97,8 +104,9 @@ TEST_P(QeParity, EngineMatchesLibtorch) {
   for (size_t i = 0; i < f.size(); ++i) max_feat = std::max(max_feat, std::abs(static_cast<double>(f[i]) - ft[i]));
 
   const double stoi_ref = stoi_t.item<double>(), sisdr_ref = 10.0 * sisdr_t.item<double>() + 10.0;
-  std::printf("parity %s (%d samples): max |Δfeature| %.3g, STOI %.6f vs %.6f, SI-SDR %.5f vs %.5f dB\n", k.name,
-              k.length, max_feat, q.stoi, stoi_ref, q.si_sdr_db, sisdr_ref);
+  std::printf("parity %s (%d samples): max |Δfeature| %.3g, STOI %.6f (|Δ| %.2g), SI-SDR %.4f dB (|Δraw| %.2g)\n",
+              k.name, k.length, max_feat, q.stoi, std::abs(q.stoi - stoi_ref), q.si_sdr_db,
+              std::abs(q.si_sdr_db - sisdr_ref) / 10.0);
   EXPECT_LT(max_feat, 2e-3) << "log-mel features";
   EXPECT_LT(std::abs(q.stoi - stoi_ref), 1e-4);
   // Compared on the raw output scale (dB / 10), where the 1e-4 target applies.
@@ -108,7 +116,9 @@ TEST_P(QeParity, EngineMatchesLibtorch) {
 INSTANTIATE_TEST_SUITE_P(Lengths, QeParity,
                          ::testing::Values(Case{"noise_400", 400, false}, Case{"noise_1234", 1234, false},
                                            Case{"speech_16000", 16000, true}, Case{"noise_48128", 48128, false},
-                                           Case{"speech_48128", 48128, true}, Case{"speech_30001", 30001, true}),
+                                           Case{"speech_48128", 48128, true}, Case{"speech_30001", 30001, true},
+                                           Case{"speech_48128_gain3", 48128, true, 3.0},
+                                           Case{"noise_20000_gain3", 20000, false, 3.0}),
                          [](const ::testing::TestParamInfo<Case>& c) { return std::string(c.param.name); });
 
 TEST(QeTorch, StateNamesAndShapesAreTheEngineFile) {
