@@ -189,6 +189,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
   const auto seg = static_cast<int64_t>(std::lround(o.segment_s * kModelRate));
   const double step_audio = static_cast<double>(o.batch) * static_cast<double>(seg) / kModelRate;
   const int64_t first = r.steps;
+  const double loop_start = clock.this_segment();  // rates and ETA leave the rendering out
   double running = 0;
   int running_n = 0;
   auto save = [&](const nlohmann::json& val) {
@@ -243,7 +244,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     running += l.total.item<double>();
     ++running_n;
     if (r.steps % o.log_every == 0) {
-      const double seg_s = clock.this_segment();
+      const double seg_s = clock.this_segment() - loop_start;
       const double rate = static_cast<double>(r.steps - first) * step_audio / std::max(seg_s, 1e-9);
       const double per_step = seg_s / static_cast<double>(r.steps - first);
       double eta = static_cast<double>(o.budget.steps - r.steps) * per_step;

@@ -17,6 +17,8 @@
 
 #include "enhancer_evaluation.hpp"
 #include "enhancer_training.hpp"
+#include "quality_evaluation.hpp"
+#include "quality_training.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/scene_signals/signal_provider.hpp"
 #include "training_run.hpp"
@@ -180,6 +182,78 @@ int run_enhancer(const std::string& arch, EnhancerArgs& a, const std::string& cm
   return 0;
 }
 
+struct QualityArgs {
+  QualityTrainingOptions o;
+  SceneArgs scene;
+  std::string out, export_to, demucs, demucsmix;
+
+  void add(CLI::App& app) {
+    app.add_option("--out", out, "run folder (labelled windows, checkpoints, log.jsonl, best.safetensors)")->required();
+    app.add_option("--export", export_to, "copy the best model here at the end (+ .training.json)");
+    app.add_option("--demucs", demucs, "demucs model whose outputs are labelled too")->check(CLI::ExistingFile);
+    app.add_option("--demucsmix", demucsmix, "demucsmix model whose outputs are labelled too")
+        ->check(CLI::ExistingFile);
+    app.add_option("--train-scenes", o.train_scenes, "scenes labelled for training")->capture_default_str();
+    app.add_option("--validation-scenes", o.validation_scenes, "held-out scenes")->capture_default_str();
+    app.add_option("--steering-errors", o.data.steering_errors, "beams per scene (0° and random 0–30°)")
+        ->capture_default_str();
+    app.add_option("--steps", o.budget.steps, "training steps (batches)")->capture_default_str();
+    app.add_option("--time-limit", o.budget.time_limit_min, "stop after this many minutes (0 = none)")
+        ->capture_default_str();
+    app.add_flag("--resume", o.resume, "continue the checkpoint in --out");
+    app.add_option("--seed", o.seed, "seed")->capture_default_str();
+    app.add_option("--threads", o.threads, "torch threads")->capture_default_str();
+    app.add_option("--render-threads", o.render_threads, "threads labelling scenes")->capture_default_str();
+    app.add_option("--batch", o.batch, "windows per step")->capture_default_str();
+    app.add_option("--lr", o.learning_rate, "Adam learning rate")->capture_default_str();
+    app.add_option("--validate-every", o.validate_every, "steps between validations")->capture_default_str();
+    scene.duration_s = 10.0;
+    scene.methods = "phase,mvdr";
+    scene.add(app);
+  }
+};
+
+int run_quality(QualityArgs& a, const std::string& cmd) {
+  auto& o = a.o;
+  o.out = a.out;
+  o.data.examples = a.scene.build(!a.demucsmix.empty());
+  o.data.demucs_model = a.demucs;
+  o.data.demucsmix_model = a.demucsmix;
+  const auto r = train_quality(o, providers());
+  nlohmann::json card = {{"command", cmd},
+                         {"architecture", "qe-s"},
+                         {"seed", o.seed},
+                         {"steps", r.steps},
+                         {"batch", o.batch},
+                         {"learning_rate", o.learning_rate},
+                         {"wall_s", r.wall_s},
+                         {"train_windows", r.train_windows},
+                         {"validation_windows", r.validation_windows},
+                         {"best_step", r.best_step},
+                         {"best_validation", r.best_validation},
+                         {"machine", {{"cpu", cpu_model()}, {"cores", std::thread::hardware_concurrency()}}},
+                         {"data",
+                          {{"scenes", "masa random scenes, " + a.scene.voices + " voices"},
+                           {"train_scenes", o.train_scenes},
+                           {"validation_scenes", o.validation_scenes},
+                           {"arrays", a.scene.arrays},
+                           {"beamformers", a.scene.methods},
+                           {"enhancers", {a.demucs, a.demucsmix}},
+                           {"window_samples", o.data.window},
+                           {"labels", "STOI and SI-SDR (clipped to [-20, 40] dB) against the target's reverberant image"}}}};
+  TrainingRun::write_json(fs::path(a.out) / "training.json", card);
+  std::printf("done: %lld steps in %s; best validation at step %lld\n", static_cast<long long>(r.steps),
+              clock_text(r.wall_s).c_str(), static_cast<long long>(r.best_step));
+  if (!a.export_to.empty()) {
+    fs::copy_file(fs::path(a.out) / "best.safetensors", a.export_to, fs::copy_options::overwrite_existing);
+    fs::path side = a.export_to;
+    side.replace_extension(".training.json");
+    TrainingRun::write_json(side, card);
+    std::printf("exported %s and %s\n", a.export_to.c_str(), side.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -208,10 +282,69 @@ int main(int argc, char** argv) {
   eval_scene.duration_s = 10.0;
   eval_scene.add(*eval);
 
+  QualityArgs qe_args;
+  auto* qe = app.add_subcommand("qe", "label windows and train the QE-S quality estimator");
+  qe_args.add(*qe);
+
+  std::string qe_model, qe_demucs, qe_demucsmix, qe_json;
+  SceneArgs qe_eval_scene;
+  qe_eval_scene.voices = "ru";
+  qe_eval_scene.duration_s = 10.0;
+  qe_eval_scene.methods = "phase,mvdr";
+  size_t qe_eval_scenes = 30;
+  uint64_t qe_eval_seed = 78;
+  auto* eval_qe = app.add_subcommand("eval-qe", "correlate a QE-S model (engine) with the true metrics");
+  eval_qe->add_option("--model", qe_model, "qe-s safetensors")->required()->check(CLI::ExistingFile);
+  eval_qe->add_option("--demucs", qe_demucs, "enhancer whose outputs are scored too")->check(CLI::ExistingFile);
+  eval_qe->add_option("--demucsmix", qe_demucsmix, "enhancer whose outputs are scored too")->check(CLI::ExistingFile);
+  eval_qe->add_option("--scenes", qe_eval_scenes, "evaluation scenes")->capture_default_str();
+  eval_qe->add_option("--seed", qe_eval_seed, "seed of the evaluation scenes")->capture_default_str();
+  eval_qe->add_option("--json", qe_json, "write the results here");
+  qe_eval_scene.add(*eval_qe);
+
+  QualitySweepOptions sweep_o;
+  std::string sweep_json;
+  double sweep_span = 30, sweep_step = 5;
+  auto* sweep = app.add_subcommand("sweep-qe", "QE-S estimate over steering offsets on a rendered scene");
+  sweep->add_option("--scene-dir", sweep_o.scene_dir, "folder written by masa sim")->required()->check(CLI::ExistingDirectory);
+  sweep->add_option("--model", sweep_o.model, "qe-s safetensors")->required()->check(CLI::ExistingFile);
+  sweep->add_option("--enhancer", sweep_o.enhancer, "demucs model between beamformer and estimator")
+      ->check(CLI::ExistingFile);
+  sweep->add_option("--span", sweep_span, "offsets from -span to +span degrees")->capture_default_str();
+  sweep->add_option("--step", sweep_step, "degrees between offsets")->capture_default_str();
+  sweep->add_option("--json", sweep_json, "write the results here");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*demucs) return run_enhancer(enhancement::kArchDemucs, demucs_args, cmd);
     if (*mix) return run_enhancer(enhancement::kArchDemucsMix, mix_args, cmd);
+    if (*qe) return run_quality(qe_args, cmd);
+    if (*eval_qe) {
+      QualityDatasetOptions d;
+      d.examples = qe_eval_scene.build(!qe_demucsmix.empty());
+      d.demucs_model = qe_demucs;
+      d.demucsmix_model = qe_demucsmix;
+      d.steering_errors = 4;
+      // Stream 4: never the training (1) or validation (2) scenes.
+      const auto set = quality_dataset(d, qe_eval_seed, 4, qe_eval_scenes, 2, providers());
+      const auto r = evaluate_quality(qe_model, set);
+      std::printf("%s\n", r.dump(2).c_str());
+      if (!qe_json.empty()) TrainingRun::write_json(qe_json, r);
+      return 0;
+    }
+    if (*sweep) {
+      for (double a = -sweep_span; a <= sweep_span + 1e-9; a += sweep_step) sweep_o.offsets_deg.push_back(a);
+      const auto r = sweep_quality(sweep_o);
+      for (const auto& row : r.at("rows"))
+        std::printf("offset %+6.1f  STOI est %.3f true %.3f   SI-SDR est %6.2f true %6.2f dB\n",
+                    row.at("offset_deg").get<double>(), row.at("stoi_estimate").get<double>(),
+                    row.at("stoi_true").get<double>(), row.at("si_sdr_estimate_db").get<double>(),
+                    row.at("si_sdr_true_db").get<double>());
+      std::printf("estimate peaks at %+.1f (STOI) and %+.1f (SI-SDR) degrees from the target\n",
+                  r.at("stoi_peak_offset_deg").get<double>(), r.at("si_sdr_peak_offset_deg").get<double>());
+      if (!sweep_json.empty()) TrainingRun::write_json(sweep_json, r);
+      return 0;
+    }
     if (*eval) {
       const bool is_mix = nn::SafeTensors::load(model).meta("architecture") == enhancement::kArchDemucsMix;
       const auto examples = eval_scene.build(is_mix);

@@ -41,10 +41,19 @@ const sim::RenderedSource& target_of(const sim::RenderedScene& scene) {
 void beamform(const sim::RenderedScene& scene, const ArrayGeometry& array, const beamforming::BeamformerParams& p,
               const std::vector<sim::AzimuthKnot>& truth, double error_deg, std::vector<float>& target,
               std::vector<float>& interference) {
+  beamform_mixture(scene.mixture, scene.channels, array, p, truth, error_deg, target, interference);
+}
+
+}  // namespace
+
+void beamform_mixture(std::span<const float> mixture, int channels, const ArrayGeometry& array,
+                      const beamforming::BeamformerParams& p, const std::vector<sim::AzimuthKnot>& truth,
+                      double error_deg, std::vector<float>& target, std::vector<float>& interference) {
   beamforming::Beamformer bf;
   bf.configure(array, p);
-  const size_t hop = static_cast<size_t>(p.hop), ch = static_cast<size_t>(scene.channels);
-  const size_t blocks = (scene.frames + hop - 1) / hop + 1;  // one more to flush the delay
+  const size_t hop = static_cast<size_t>(p.hop), ch = static_cast<size_t>(channels);
+  const size_t frames = mixture.size() / ch;
+  const size_t blocks = (frames + hop - 1) / hop + 1;  // one more to flush the delay
   std::vector<std::vector<float>> mics(ch, std::vector<float>(hop));
   std::vector<const float*> ptrs(ch);
   std::vector<float> t_block(hop), i_block(p.interference ? hop : 0);
@@ -54,11 +63,11 @@ void beamform(const sim::RenderedScene& scene, const ArrayGeometry& array, const
     for (size_t c = 0; c < ch; ++c) {
       for (size_t n = 0; n < hop; ++n) {
         const size_t f = b * hop + n;
-        mics[c][n] = f < scene.frames ? scene.mixture[f * ch + c] : 0.0f;
+        mics[c][n] = f < frames ? mixture[f * ch + c] : 0.0f;
       }
       ptrs[c] = mics[c].data();
     }
-    const double t_mid = (static_cast<double>(b * hop) + 0.5 * hop) / scene.sample_rate;
+    const double t_mid = (static_cast<double>(b * hop) + 0.5 * static_cast<double>(hop)) / p.sample_rate;
     bf.steer(sim::azimuth_at(truth, t_mid) + error_deg);
     bf.process(ptrs, t_block, i_block);
     t_out.insert(t_out.end(), t_block.begin(), t_block.end());
@@ -66,7 +75,7 @@ void beamform(const sim::RenderedScene& scene, const ArrayGeometry& array, const
   }
   auto align = [&](std::vector<float>& v) {
     v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(hop));
-    v.resize(scene.frames);
+    v.resize(frames);
   };
   align(t_out);
   target = std::move(t_out);
@@ -79,8 +88,6 @@ void beamform(const sim::RenderedScene& scene, const ArrayGeometry& array, const
 std::vector<float> to_model_rate(const std::vector<float>& x, int rate) {
   return dsp::resample(x, static_cast<double>(rate), static_cast<double>(kModelRate));
 }
-
-}  // namespace
 
 TrainingExample make_training_example(const ExampleOptions& o, uint64_t seed, const sim::SignalProvider& provider) {
   if (o.arrays.empty()) throw sim::SceneError("no array to simulate");
@@ -127,6 +134,18 @@ TrainingExample make_training_example(const ExampleOptions& o, uint64_t seed, co
   ex.clean.resize(n);
   ex.reference_mic.resize(n);
   if (o.interference) ex.interference_beam.resize(n);
+  for (double e : o.extra_steering_errors_deg) {
+    SteeredBeam b;
+    b.steering_error_deg = e;
+    beamform(scene, array, p, target.azimuth, e, t48, i48);
+    b.target = to_model_rate(t48, scene.sample_rate);
+    b.target.resize(n);
+    if (o.interference) {
+      b.interference = to_model_rate(i48, scene.sample_rate);
+      b.interference.resize(n);
+    }
+    ex.extra_beams.push_back(std::move(b));
+  }
   return ex;
 }
 

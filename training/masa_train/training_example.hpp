@@ -3,6 +3,7 @@
 // 48 kHz, beamformed towards the target (optionally with a steering error) exactly as the
 // beamform agents do it, and brought to the enhancers' 16 kHz. Everything is drawn from the seed.
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,13 @@ struct ExampleOptions {
   double max_steering_error_deg = 0.0;
   std::vector<beamforming::Method> methods{beamforming::Method::PhaseMask};  // drawn uniformly
   bool interference = false;  // also compute the interference beam (demucsmix)
+  // More beams of the same scene at these steering errors (degrees, signed), in extra_beams.
+  std::vector<double> extra_steering_errors_deg;
+};
+
+struct SteeredBeam {
+  double steering_error_deg = 0;
+  std::vector<float> target, interference;  // 16 kHz, aligned with the example's clean
 };
 
 struct TrainingExample {
@@ -39,11 +47,22 @@ struct TrainingExample {
   std::vector<float> clean;              // the target's reverberant image at the reference mic
   std::vector<float> reference_mic;      // the mixture at the reference mic
   std::vector<sim::Interval> activity;   // where the target talks (s)
+  std::vector<SteeredBeam> extra_beams;  // one per ExampleOptions::extra_steering_errors_deg
 };
 
 // Throws sim::SceneError (or what the provider throws) when the scene cannot be made.
 TrainingExample make_training_example(const ExampleOptions& options, uint64_t seed,
                                       const sim::SignalProvider& provider);
+
+// Streams an interleaved 48 kHz mixture through the beamformer block by block, re-steered each
+// block at the truth (array-frame azimuth knots) plus error_deg; the one-block delay is removed,
+// so the outputs line up with the input (same length).
+void beamform_mixture(std::span<const float> mixture, int channels, const ArrayGeometry& array,
+                      const beamforming::BeamformerParams& params, const std::vector<sim::AzimuthKnot>& truth,
+                      double error_deg, std::vector<float>& target, std::vector<float>& interference);
+
+// Whole-signal conversion to the models' 16 kHz.
+std::vector<float> to_model_rate(const std::vector<float>& x, int rate);
 
 // Fraction of [t0, t1] covered by the intervals.
 double activity_share(const std::vector<sim::Interval>& activity, double t0, double t1);

@@ -1,0 +1,152 @@
+#include "quality_evaluation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <stdexcept>
+
+#include "enhancer_evaluation.hpp"
+#include "masa/audio_io/wav_file.hpp"
+#include "masa/metrics/si_sdr.hpp"
+#include "masa/metrics/stoi.hpp"
+#include "masa/quality_estimation/qe_small.hpp"
+#include "masa/sim/trajectory.hpp"
+
+namespace masa::training {
+
+namespace {
+
+struct Estimator {
+  explicit Estimator(const std::filesystem::path& path, int max_samples) : weights(quality::QeSmallWeights::load(path)) {
+    qe.configure(weights, max_samples);
+  }
+  quality::QualityEstimate operator()(std::span<const float> x) { return qe.process(x); }
+  quality::QeSmallWeights weights;
+  quality::QeSmall qe;
+};
+
+nlohmann::json score(const std::vector<const QualityWindow*>& ws, const std::vector<quality::QualityEstimate>& est) {
+  std::vector<double> sp, st, dp, dt;
+  for (size_t i = 0; i < ws.size(); ++i) {
+    sp.push_back(est[i].stoi);
+    st.push_back(ws[i]->stoi);
+    dp.push_back(est[i].si_sdr_db);
+    dt.push_back(ws[i]->si_sdr_db);
+  }
+  auto mae = [](const std::vector<double>& a, const std::vector<double>& b) {
+    double s = 0;
+    for (size_t i = 0; i < a.size(); ++i) s += std::abs(a[i] - b[i]);
+    return s / static_cast<double>(std::max<size_t>(1, a.size()));
+  };
+  return {{"windows", ws.size()},
+          {"stoi", {{"mae", mae(sp, st)}, {"pearson", pearson(sp, st)}, {"spearman", spearman(sp, st)}}},
+          {"si_sdr", {{"mae_db", mae(dp, dt)}, {"pearson", pearson(dp, dt)}, {"spearman", spearman(dp, dt)}}}};
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error(p.string() + ": cannot read");
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+}  // namespace
+
+nlohmann::json evaluate_quality(const std::filesystem::path& model, const std::vector<QualityWindow>& set) {
+  if (set.empty()) throw std::invalid_argument("no windows to evaluate on");
+  size_t longest = 0;
+  for (const auto& w : set) longest = std::max(longest, w.samples.size());
+  Estimator est(model, static_cast<int>(longest));
+  std::vector<quality::QualityEstimate> all;
+  std::vector<const QualityWindow*> ptrs;
+  for (const auto& w : set) {
+    all.push_back(est(w.samples));
+    ptrs.push_back(&w);
+  }
+  nlohmann::json out = {{"model", model.string()}, {"overall", score(ptrs, all)}};
+  std::map<std::string, std::pair<std::vector<const QualityWindow*>, std::vector<quality::QualityEstimate>>> by_kind;
+  std::vector<const QualityWindow*> steered;
+  std::vector<quality::QualityEstimate> steered_est;
+  for (size_t i = 0; i < set.size(); ++i) {
+    by_kind[set[i].kind].first.push_back(&set[i]);
+    by_kind[set[i].kind].second.push_back(all[i]);
+    if (set[i].kind == "beam" || set[i].kind == "demucs" || set[i].kind == "demucsmix") {
+      steered.push_back(&set[i]);
+      steered_est.push_back(all[i]);
+    }
+  }
+  for (const auto& [k, v] : by_kind) out["by_kind"][k] = score(v.first, v.second);
+  if (!steered.empty()) out["steered_0_30"] = score(steered, steered_est);
+  return out;
+}
+
+nlohmann::json sweep_quality(const QualitySweepOptions& o) {
+  const auto truth = nlohmann::json::parse(read_text(o.scene_dir / "truth.json"));
+  const auto mix = audio_io::read_audio(o.scene_dir / "mixture.wav");
+  ArrayGeometry array;
+  array.name = truth.at("array").value("name", "scene");
+  array.speed_of_sound = truth.at("array").value("speed_of_sound", kSpeedOfSound);
+  for (const auto& m : truth.at("array").at("mics")) array.mics.push_back({m[0], m[1], m[2]});
+  const nlohmann::json* target = nullptr;
+  for (const auto& s : truth.at("sources"))
+    if (s.value("role", "") == "target") target = &s;
+  if (target == nullptr) throw std::runtime_error(o.scene_dir.string() + ": truth.json has no target source");
+  std::vector<sim::AzimuthKnot> knots;
+  for (const auto& k : target->at("azimuth")) knots.push_back({k[0], k[1]});
+  std::vector<sim::Interval> activity;
+  for (const auto& a : target->at("activity")) activity.emplace_back(a[0], a[1]);
+  const auto clean_file = audio_io::read_audio(o.scene_dir / "refs" / (target->at("id").get<std::string>() + ".image.16k.wav"));
+  const std::vector<float>& clean = clean_file.samples;
+
+  Estimator est(o.model, o.window);
+  beamforming::BeamformerParams p;
+  p.method = o.method;
+  p.sample_rate = mix.sample_rate;
+  nlohmann::json rows = nlohmann::json::array();
+  double best_stoi = -INFINITY, best_sdr = -INFINITY, at_stoi = NAN, at_sdr = NAN;
+  for (double off : o.offsets_deg) {
+    std::vector<float> t48, i48;
+    beamform_mixture(mix.samples, mix.channels, array, p, knots, off, t48, i48);
+    auto y = to_model_rate(t48, mix.sample_rate);
+    if (!o.enhancer.empty()) y = enhance_blocks(o.enhancer, y, {}, 8192);
+    const size_t n = std::min(y.size(), clean.size()), w = static_cast<size_t>(o.window);
+    double es = 0, ed = 0, ts = 0, td = 0;
+    int k = 0;
+    for (size_t at = 0; at + w <= n; at += static_cast<size_t>(o.hop)) {
+      const double t0 = static_cast<double>(at) / kModelRate;
+      if (activity_share(activity, t0, t0 + static_cast<double>(w) / kModelRate) < o.min_speech) continue;
+      std::span<const float> yw(y.data() + at, w), cw(clean.data() + at, w);
+      const auto e = est(yw);
+      es += e.stoi;
+      ed += e.si_sdr_db;
+      ts += metrics::stoi(cw, yw, kModelRate);
+      td += metrics::si_sdr(cw, yw);
+      ++k;
+    }
+    if (k == 0) throw std::runtime_error(o.scene_dir.string() + ": no window with enough target speech");
+    const double kk = k;
+    rows.push_back({{"offset_deg", off},
+                    {"windows", k},
+                    {"stoi_estimate", es / kk},
+                    {"si_sdr_estimate_db", ed / kk},
+                    {"stoi_true", ts / kk},
+                    {"si_sdr_true_db", td / kk}});
+    if (es / kk > best_stoi) {
+      best_stoi = es / kk;
+      at_stoi = off;
+    }
+    if (ed / kk > best_sdr) {
+      best_sdr = ed / kk;
+      at_sdr = off;
+    }
+  }
+  return {{"scene", o.scene_dir.string()},
+          {"model", o.model.string()},
+          {"enhancer", o.enhancer.string()},
+          {"target_doa_deg", sim::azimuth_at(knots, 0.0)},
+          {"rows", rows},
+          {"stoi_peak_offset_deg", at_stoi},
+          {"si_sdr_peak_offset_deg", at_sdr}};
+}
+
+}  // namespace masa::training
