@@ -24,5 +24,6 @@ template const TopicType& topic_type_of<msg::JackAudio>();
 template const TopicType& topic_type_of<msg::Tracks>();
 template const TopicType& topic_type_of<msg::Levels>();
 template const TopicType& topic_type_of<msg::SoundClass>();
+template const TopicType& topic_type_of<msg::Quality>();
 
 }  // namespace masa::rt

@@ -47,7 +47,8 @@ TEST(RosNames, DomainIdFromTheEnvironment) {
 
 TEST(TypeSupport, EveryMessageTypeIsMappedUnderItsRosName) {
   for (const char* t : {msg::Float32::kRosType, msg::DOA::kRosType, msg::Frequencies::kRosType, msg::JackAudio::kRosType,
-                        msg::Tracks::kRosType, msg::Levels::kRosType, msg::SoundClass::kRosType}) {
+                        msg::Tracks::kRosType, msg::Levels::kRosType, msg::SoundClass::kRosType,
+                        msg::Quality::kRosType}) {
     const auto* ts = dds::find_type_support(t);
     ASSERT_NE(ts, nullptr) << t;
     EXPECT_EQ(std::string(ts->descriptor->m_typename), dds::dds_type_name(t));
@@ -108,6 +109,14 @@ TEST(TypeSupport, RoundTripsKeepEveryField) {
   sc.decision_values = {0.5f, -1.0f};
   EXPECT_EQ(round_trip(sc, &why), sc);
   EXPECT_EQ(why, nullptr);
+  msg::Quality q{0.81f, 0.79f, 12.5f, 11.0f, 0.92f, 3.0f, 0.0213f, {}};
+  q.header.stamp = {7, 500};
+  EXPECT_EQ(round_trip(q, &why), q);
+  EXPECT_EQ(why, nullptr);
+  q.si_sdr = std::nanf("");
+  round_trip(q, &why);
+  ASSERT_NE(why, nullptr);
+  EXPECT_STREQ(why, "a float is NaN or infinite");
 }
 
 TEST(TypeSupport, MalformedSamplesAreRefusedWithTheReason) {

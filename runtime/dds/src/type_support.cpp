@@ -10,6 +10,7 @@
 #include "Frequencies.h"
 #include "JackAudio.h"
 #include "Levels.h"
+#include "Quality.h"
 #include "SoundClass.h"
 #include "Tracks.h"
 #include "masa/messages/messages.hpp"
@@ -214,8 +215,41 @@ const char* soundclass_from_c(const void* sp, void* mp) {
   return header_from_c(s.header, m.header);
 }
 
+// ---- masa_msgs/Quality
+struct QualityWire {
+  masa_msgs_msg_dds__Quality_ c;
+  FrameScratch frame;
+};
+void quality_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::Quality*>(mp);
+  auto& x = *static_cast<QualityWire*>(w);
+  x.c.stoi = m.stoi;
+  x.c.stoi_smoothed = m.stoi_smoothed;
+  x.c.si_sdr = m.si_sdr;
+  x.c.si_sdr_smoothed = m.si_sdr_smoothed;
+  x.c.speech_share = m.speech_share;
+  x.c.window_seconds = m.window_seconds;
+  x.c.response_time = m.response_time;
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* quality_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const masa_msgs_msg_dds__Quality_*>(sp);
+  auto& m = *static_cast<msg::Quality*>(mp);
+  for (float v : {s.stoi, s.stoi_smoothed, s.si_sdr, s.si_sdr_smoothed, s.speech_share, s.window_seconds, s.response_time})
+    if (!std::isfinite(v)) return "a float is NaN or infinite";
+  m.stoi = s.stoi;
+  m.stoi_smoothed = s.stoi_smoothed;
+  m.si_sdr = s.si_sdr;
+  m.si_sdr_smoothed = s.si_sdr_smoothed;
+  m.speech_share = s.speech_share;
+  m.window_seconds = s.window_seconds;
+  m.response_time = s.response_time;
+  return header_from_c(s.header, m.header);
+}
+
 // The C sample must sit at the start of its wire struct: the transport hands `wire` to dds_write.
-static_assert(offsetof(DoaWire, c) == 0 && offsetof(JackAudioWire, c) == 0 && offsetof(TracksWire, c) == 0);
+static_assert(offsetof(DoaWire, c) == 0 && offsetof(JackAudioWire, c) == 0 && offsetof(TracksWire, c) == 0 &&
+              offsetof(QualityWire, c) == 0);
 
 constexpr int kDepth = 10;       // ROS 2 default
 constexpr int kAudioDepth = 100; // DESIGN §4: audio keeps more
@@ -234,6 +268,8 @@ const TypeSupport kTypes[] = {
      levels_from_c},
     {msg::SoundClass::kRosType, &masa_msgs_msg_dds__SoundClass__desc, sizeof(msg::SoundClass), sizeof(SoundClassWire), kDepth,
      soundclass_to_c, soundclass_from_c},
+    {msg::Quality::kRosType, &masa_msgs_msg_dds__Quality__desc, sizeof(msg::Quality), sizeof(QualityWire), kDepth, quality_to_c,
+     quality_from_c},
 };
 
 }  // namespace

@@ -292,6 +292,7 @@ void LiveExecutor::start(const rt::ConfigureContext& base) {
   // 1. Configure and activate every agent, on this thread, as its worker would.
   for (auto& w : I.workers) {
     rt::ConfigureContext ctx = base;
+    ctx.realtime = true;
     ctx.instance_name = w->host->name();
     ctx.array = graph_.array ? &*graph_.array : nullptr;
     tl_worker = w.get();

@@ -153,4 +153,31 @@ template <class V> void visit_fields(SoundClass& m, V&& v) {
   v("header", m.header);
 }
 
+// masa_msgs/Quality (/masa/quality): onlinesqa's non-intrusive estimate of one capture window of
+// the enhanced speech, raw and exponentially smoothed (the values /STOI and /SDR carry), the
+// window's voice-activity share and the agent's response time. Stamp = the sample clock of the
+// window's last sample.
+struct Quality {
+  static constexpr const char* kRosType = "masa_msgs/msg/Quality";
+  float stoi = 0.0f;               // this window's estimate, [0, 1]
+  float stoi_smoothed = 0.0f;      // as published on /STOI
+  float si_sdr = 0.0f;             // this window's estimate, dB
+  float si_sdr_smoothed = 0.0f;    // as published on /SDR
+  float speech_share = 0.0f;       // share of the window's VAD frames that were speech, [0, 1]
+  float window_seconds = 0.0f;     // length of the window assessed
+  float response_time = 0.0f;      // s from the window's completion at the agent to publication
+  Header header;
+  friend bool operator==(const Quality&, const Quality&) = default;
+};
+template <class V> void visit_fields(Quality& m, V&& v) {
+  v("stoi", m.stoi);
+  v("stoi_smoothed", m.stoi_smoothed);
+  v("si_sdr", m.si_sdr);
+  v("si_sdr_smoothed", m.si_sdr_smoothed);
+  v("speech_share", m.speech_share);
+  v("window_seconds", m.window_seconds);
+  v("response_time", m.response_time);
+  v("header", m.header);
+}
+
 }  // namespace masa::msg
