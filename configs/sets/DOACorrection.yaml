@@ -14,7 +14,7 @@ agents:
   - name: demucs
     params: {input_length: 0.512}
   - name: onlinesqa
-    params: {hop: 1.5, window: 3.0, smooth_weight: 0.65, vad_threshold: 0.85, quality_type: stoi}
+    params: {hop: 1.5, window: 3.0, stoi_alpha: 0.65, min_speech_share: 0.75}
 audio:
   - {from: input, to: soundloc.mics}
   - {from: "input[0]", to: freqselect.mic}

@@ -1,0 +1,311 @@
+// onlinesqa: VAD-gated online speech-quality assessment of the enhanced speech (paper section
+// "Online Speech Quality Assessment"; specs/soundloc_beamform_graph.md §4.6, models.md §3.5).
+//
+// /jackaudio_filtered (16 kHz mono) is kept in a ring of one capture window (t_w); every hop
+// (t_h) samples, sample-accurately, the last window is checked — non-finite samples, digital
+// silence, clipping, and the share of its 10 ms WebRTC VAD frames that were speech — and, when
+// it passes, handed to a worker thread that runs the quality model. The estimates are smoothed as
+// the paper writes it, Q_k ← α·Q_new + (1 − α)·Q_{k−1} (the first estimate starts the smoothing),
+// and published on /STOI, /SDR and /masa/quality.
+//
+// Timing. The window completes inside a /jackaudio_filtered callback; its result is published from
+// process(), at the end of a block, so every response time is a whole number of host blocks.
+// * Offline (ConfigureContext::realtime false): the result is awaited in the process() call of
+//   the first block ending at or after completion + deadline, and published there. Where it is
+//   published depends on the sample clock only, never on how fast the worker was: same input ⇒
+//   same output. With the default deadline (15 ms < one 21.3 ms block) that is the block in
+//   which the window completed.
+// * Live (realtime true): process() never waits. It publishes every result that is ready; one that
+//   is not ready by its deadline's block is published when it is, and counted as late.
+// The reference (online_sqa.py) weights the previous value instead, Q ← w·Q_prev + (1 − w)·Q_new
+// with w = smooth_weight 0.9; in this file's terms that is α = 1 − w = 0.1 (sdr_alpha's default).
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "masa/messages/messages.hpp"
+#include "masa/runtime/registry.hpp"
+#include "masa/voice_activity/voice_activity_detector.hpp"
+#include "quality_estimator.hpp"
+#include "quality_worker.hpp"
+
+namespace masa::agents {
+
+class OnlineSqa : public rt::Agent {
+ public:
+  static constexpr int kRate = 16000;
+  static constexpr int64_t kClockPerSample = msg::kSampleClockRate / kRate;  // 3
+  static constexpr int kSlots = 4;  // windows in flight at most (one hop each)
+
+  void declare(rt::Declaration& d) override {
+    d.doc("VAD-gated online speech-quality assessment of the enhanced speech: every hop the last capture window is "
+          "estimated (STOI and SI-SDR, non-intrusive model on a worker thread) when enough of it is speech, "
+          "exponentially smoothed and published on /STOI, /SDR and /masa/quality.");
+    d.latency_doc("a window's estimate is published at the end of the first block ending at or after its completion + "
+                  "deadline (offline the worker's result is awaited there; live it is published as soon as it is ready)");
+    d.subscribe<msg::JackAudio>("/jackaudio_filtered", "16 kHz mono enhanced speech",
+                                [this](const msg::JackAudio& m, const rt::MessageInfo&) { on_audio(m); });
+    stoi_pub_ = &d.publisher<msg::Float32>("/STOI", "smoothed STOI estimate, [0, 1]");
+    sdr_pub_ = &d.publisher<msg::Float32>("/SDR", "smoothed SI-SDR estimate, dB");
+    quality_pub_ = &d.publisher<msg::Quality>(
+        "/masa/quality", "raw and smoothed STOI and SI-SDR, VAD speech share, response time; stamp = window end");
+    d.param("window", &window_s_, "capture window assessed at once (t_w); rounded to whole 16 kHz samples")
+        .unit("s")
+        .range(0.5, 10.0);
+    d.param("hop", &hop_s_, "time between two assessments (t_h); rounded to whole 16 kHz samples").unit("s").range(0.1, 10.0);
+    d.param("min_speech_share", &min_speech_share_, "a window is assessed only when this share of its 10 ms VAD frames is speech")
+        .range(0.0, 1.0);
+    d.param("vad_likelihood", &vad_likelihood_, "WebRTC voice detection likelihood (high calls the most frames speech)")
+        .choices({"very_low", "low", "moderate", "high"});
+    d.param("stoi_alpha", &stoi_alpha_, "smoothing weight of the new STOI value: Q ← α·Q_new + (1 − α)·Q_prev")
+        .range(0.0, 1.0);
+    d.param("sdr_alpha", &sdr_alpha_,
+            "smoothing weight of the new SI-SDR value (0.1 = the reference's smooth_weight 0.9 on the old value)")
+        .range(0.0, 1.0);
+    d.param("model", &model_,
+            "safetensors weight file of the quality estimator (its architecture metadata picks the estimator: 'qe-s' = "
+            "qe-small); relative paths are under the data directory");
+    d.param("deadline", &deadline_s_,
+            "time after a window's completion by which its estimate is due: offline the worker is awaited at the first "
+            "block ending at or after it; live a result later than that is counted as late")
+        .unit("s")
+        .range(0.0, 1.5);
+    d.param("silence_level", &silence_db_, "a window whose RMS is below this level is silence and is not assessed")
+        .unit("dBFS")
+        .range(-120.0, 0.0);
+    d.param("clip_level", &clip_level_, "a sample with |x| at or above this is counted as clipped").range(0.5, 1.0);
+    d.param("max_clipped_share", &max_clipped_share_, "a window with a larger share of clipped samples is not assessed")
+        .range(0.0, 1.0);
+    assessed_ = &d.counter("windows_assessed", "windows handed to the quality model");
+    published_ = &d.counter("estimates_published", "estimates published on /STOI, /SDR and /masa/quality");
+    low_speech_ = &d.counter("windows_low_speech", "windows skipped: VAD speech share below min_speech_share");
+    silent_ = &d.counter("windows_silent", "windows skipped: RMS below silence_level");
+    clipped_ = &d.counter("windows_clipped", "windows skipped: more than max_clipped_share of the samples clipped");
+    non_finite_ = &d.counter("windows_non_finite", "windows skipped: NaN or infinite samples");
+    busy_ = &d.counter("windows_busy", "windows skipped: every worker slot was still in flight");
+    failed_ = &d.counter("estimates_failed", "windows the model failed on (exception or non-finite output); nothing published");
+    late_ = &d.counter("estimates_late", "live: estimates not ready by their deadline");
+    vad_frames_ = &d.counter("vad_frames", "10 ms frames the VAD decided");
+    vad_speech_ = &d.counter("vad_speech_frames", "10 ms frames the VAD called speech");
+  }
+
+  void configure(const rt::ConfigureContext& ctx) override {
+    realtime_ = ctx.realtime;
+    window_ = static_cast<int>(std::lround(window_s_ * kRate));
+    hop_ = static_cast<int>(std::lround(hop_s_ * kRate));
+    deadline_ = rt::seconds_to_samples(deadline_s_);
+    try {
+      vad::VoiceActivityParams vp;
+      vp.sample_rate = kRate;
+      vp.likelihood = vad::likelihood_from_string(vad_likelihood_);
+      vad_.configure(vp);
+    } catch (const std::exception& e) {
+      throw rt::ConfigError(std::string("parameter vad_likelihood: ") + e.what());
+    }
+    const auto path = ctx.resolve(model_);
+    try {
+      estimator_ = sqa::load_quality_estimator(path);
+      estimator_->prepare(window_);
+    } catch (const std::exception& e) {
+      throw rt::ConfigError(std::string("parameter model: ") + e.what());
+    }
+    frame_ = vad_.frame_samples();
+    audio_.assign(static_cast<size_t>(window_), 0.0f);
+    frame_buf_.assign(static_cast<size_t>(frame_), 0.0f);
+    vad_ring_.assign(static_cast<size_t>(window_ / frame_ + 4), 0);
+    if (ctx.info) {
+      ctx.info("onlinesqa: " + estimator_->describe() + " from " + path.string() + "; window " + std::to_string(window_) +
+               " samples, hop " + std::to_string(hop_) + (realtime_ ? ", live (never waits)" : ", offline (deterministic)"));
+    }
+    reset();
+  }
+
+  void activate() override {
+    reset();
+    if (estimator_) worker_.start(*estimator_, window_, kSlots);
+  }
+
+  void deactivate() override { worker_.stop(); }
+
+  void process(const rt::Block& block) override {
+    const int64_t end = block.end().sample;
+    while (worker_.pending()) {
+      sqa::QualityJob& job = worker_.oldest();
+      const bool due = end >= job.completed_at + deadline_;
+      if (!realtime_) {
+        if (!due) break;
+        worker_.wait_oldest();
+      } else if (!worker_.oldest_ready()) {
+        if (due && block.start.sample > job.completed_at + deadline_ && !job.late) {
+          job.late = true;
+          late_->add();
+        }
+        break;
+      }
+      publish(job, end);
+      worker_.collect();
+    }
+  }
+
+  int64_t latency_samples() const override { return deadline_; }
+
+ private:
+  void reset() {
+    received_ = 0;
+    next_end_ = window_;
+    frame_fill_ = 0;
+    frames_done_ = 0;
+    have_q_ = false;
+    stoi_q_ = sdr_q_ = 0.0;
+    std::fill(vad_ring_.begin(), vad_ring_.end(), 0);
+  }
+
+  void on_audio(const msg::JackAudio& m) {
+    const int64_t clock0 = msg::time_to_sample_clock(m.header.stamp);
+    const float* x = m.data.data();
+    const size_t n = m.data.size();
+    for (size_t i = 0; i < n; ++i) {
+      audio_[static_cast<size_t>(received_ % window_)] = x[i];
+      frame_buf_[static_cast<size_t>(frame_fill_++)] = x[i];
+      ++received_;
+      if (frame_fill_ == frame_) {
+        const bool speech = vad_.process(frame_buf_);
+        vad_ring_[static_cast<size_t>(frames_done_ % static_cast<int64_t>(vad_ring_.size()))] = speech ? 1 : 0;
+        ++frames_done_;
+        frame_fill_ = 0;
+        vad_frames_->add();
+        if (speech) vad_speech_->add();
+      }
+      if (received_ == next_end_) {
+        window_complete(clock0 + static_cast<int64_t>(i + 1) * kClockPerSample);
+        next_end_ += hop_;
+      }
+    }
+  }
+
+  // The share of the VAD frames lying wholly inside [received_ − window, received_) that were speech.
+  float speech_share() const {
+    const int64_t first = (received_ - window_ + frame_ - 1) / frame_;
+    const int64_t last = received_ / frame_;  // exclusive; every frame before it is decided
+    if (last <= first) return 0.0f;
+    int64_t speech = 0;
+    for (int64_t f = first; f < last; ++f) speech += vad_ring_[static_cast<size_t>(f % static_cast<int64_t>(vad_ring_.size()))];
+    return static_cast<float>(static_cast<double>(speech) / static_cast<double>(last - first));
+  }
+
+  void window_complete(int64_t window_end_clock) {
+    // The window in time order starts at ring index received_ % window_.
+    const size_t start = static_cast<size_t>(received_ % window_);
+    double sum_sq = 0.0;
+    int64_t clipped = 0;
+    bool finite = true;
+    for (float v : audio_) {
+      if (!std::isfinite(v)) {
+        finite = false;
+        break;
+      }
+      sum_sq += static_cast<double>(v) * v;
+      if (std::abs(v) >= clip_level_) ++clipped;
+    }
+    if (!finite) {
+      non_finite_->add();
+      return;
+    }
+    const double rms = std::sqrt(sum_sq / window_);
+    if (!(rms > 0.0) || 20.0 * std::log10(rms) < silence_db_) {
+      silent_->add();
+      return;
+    }
+    if (static_cast<double>(clipped) > max_clipped_share_ * window_) {
+      clipped_->add();
+      return;
+    }
+    const float share = speech_share();
+    if (share < min_speech_share_) {
+      low_speech_->add();
+      return;
+    }
+    sqa::QualityJob* job = worker_.free_slot();
+    if (job == nullptr) {
+      busy_->add();
+      return;
+    }
+    std::copy(audio_.begin() + static_cast<std::ptrdiff_t>(start), audio_.end(), job->samples.begin());
+    std::copy(audio_.begin(), audio_.begin() + static_cast<std::ptrdiff_t>(start),
+              job->samples.begin() + static_cast<std::ptrdiff_t>(window_ - static_cast<int>(start)));
+    job->window_end_clock = window_end_clock;
+    job->completed_at = now().sample;
+    job->speech_share = share;
+    job->late = false;
+    worker_.submit();
+    assessed_->add();
+  }
+
+  void publish(const sqa::QualityJob& job, int64_t publish_clock) {
+    if (job.failed) {
+      failed_->add();
+      return;
+    }
+    const double stoi = job.result.stoi, sdr = job.result.si_sdr_db;
+    if (!have_q_) {
+      stoi_q_ = stoi;
+      sdr_q_ = sdr;
+      have_q_ = true;
+    } else {
+      stoi_q_ = stoi_alpha_ * stoi + (1.0 - stoi_alpha_) * stoi_q_;
+      sdr_q_ = sdr_alpha_ * sdr + (1.0 - sdr_alpha_) * sdr_q_;
+    }
+    stoi_pub_->publish(msg::Float32{static_cast<float>(stoi_q_)});
+    sdr_pub_->publish(msg::Float32{static_cast<float>(sdr_q_)});
+    msg::Quality q;
+    q.stoi = static_cast<float>(stoi);
+    q.stoi_smoothed = static_cast<float>(stoi_q_);
+    q.si_sdr = static_cast<float>(sdr);
+    q.si_sdr_smoothed = static_cast<float>(sdr_q_);
+    q.speech_share = job.speech_share;
+    q.window_seconds = static_cast<float>(window_) / kRate;
+    q.response_time = static_cast<float>(static_cast<double>(publish_clock - job.completed_at) / msg::kSampleClockRate);
+    q.header.stamp = msg::sample_clock_to_time(job.window_end_clock);
+    quality_pub_->publish(q);
+    published_->add();
+  }
+
+  // Parameters (paper / reference values).
+  double window_s_ = 3.0;
+  double hop_s_ = 1.5;
+  double min_speech_share_ = 0.75;
+  std::string vad_likelihood_ = "low";
+  double stoi_alpha_ = 0.65;
+  double sdr_alpha_ = 0.1;
+  std::string model_ = "models/qe-small.safetensors";
+  double deadline_s_ = 0.015;
+  double silence_db_ = -60.0;
+  double clip_level_ = 0.99;
+  double max_clipped_share_ = 0.001;
+
+  rt::Publisher<msg::Float32>* stoi_pub_ = nullptr;
+  rt::Publisher<msg::Float32>* sdr_pub_ = nullptr;
+  rt::Publisher<msg::Quality>* quality_pub_ = nullptr;
+  rt::Counter *assessed_ = nullptr, *published_ = nullptr, *low_speech_ = nullptr, *silent_ = nullptr,
+              *clipped_ = nullptr, *non_finite_ = nullptr, *busy_ = nullptr, *failed_ = nullptr, *late_ = nullptr,
+              *vad_frames_ = nullptr, *vad_speech_ = nullptr;
+
+  bool realtime_ = false;
+  int window_ = 48000, hop_ = 24000, frame_ = 160;
+  int64_t deadline_ = 720;
+  vad::VoiceActivityDetector vad_;
+  std::unique_ptr<sqa::QualityEstimator> estimator_;
+  sqa::QualityWorker worker_;
+  std::vector<float> audio_, frame_buf_;
+  std::vector<uint8_t> vad_ring_;
+  int64_t received_ = 0, next_end_ = 0, frames_done_ = 0;
+  int frame_fill_ = 0;
+  bool have_q_ = false;
+  double stoi_q_ = 0.0, sdr_q_ = 0.0;
+};
+
+}  // namespace masa::agents
+
+MASA_REGISTER_AGENT(masa::agents::OnlineSqa, "onlinesqa")
