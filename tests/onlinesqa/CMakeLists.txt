@@ -1,6 +1,6 @@
 masa_test(test_onlinesqa_agent
   SOURCES test_onlinesqa_agent.cpp sqa_harness.cpp
-  DEPS masa::agents masa::speech_corpus
+  DEPS masa::agents masa::speech_corpus masa::quality_estimation
   LABELS unit TIMEOUT 120)
 target_compile_definitions(test_onlinesqa_agent PRIVATE MASA_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
 target_include_directories(test_onlinesqa_agent PRIVATE "${MASA_SOURCE_DIR}/agents")

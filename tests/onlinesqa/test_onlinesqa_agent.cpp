@@ -12,6 +12,7 @@
 #include <algorithm>
 
 #include "masa/nn/safetensors.hpp"
+#include "masa/quality_estimation/qe_small.hpp"
 #include "masa/speech_corpus/speech_corpus.hpp"
 #include "sqa_harness.hpp"
 
@@ -268,4 +269,47 @@ TEST(OnlineSqa, ParametersAreValidated) {
   EXPECT_THROW(h.set("vad_likelihood", "sometimes"), std::runtime_error);
   EXPECT_NO_THROW(h.set("vad_likelihood", "high"));
   EXPECT_NO_THROW(h.set("deadline", "0"));
+}
+
+namespace {
+std::filesystem::path write_qe_small(const std::string& name) {
+  const auto p = test::sqa_scratch_dir() / name;
+  nn::write_safetensors(p, quality::qe_small_random_state(17), quality::qe_small_metadata());
+  return p;
+}
+}  // namespace
+
+TEST(OnlineSqa, RunsQeSmallFromItsModelFile) {
+  const auto& x = speech_signal();
+  SqaHarness h;
+  h.set("model", write_qe_small("qe.safetensors").string());
+  h.configure(false);
+  h.run(x);
+  const auto q = h.of_topic(2);
+  ASSERT_EQ(q.size(), 7u);
+  // The agent publishes what QE-S says about each window (random weights: values, not quality).
+  quality::QeSmallWeights w = quality::QeSmallWeights::load(test::sqa_scratch_dir() / "qe.safetensors");
+  quality::QeSmall model;
+  model.configure(w, 48000);
+  for (size_t k = 0; k < q.size(); ++k) {
+    const auto e = model.process({x.data() + k * 24000, 48000});
+    EXPECT_FLOAT_EQ(q[k].quality.stoi, static_cast<float>(e.stoi)) << k;
+    EXPECT_FLOAT_EQ(q[k].quality.si_sdr, static_cast<float>(e.si_sdr_db)) << k;
+    EXPECT_GT(q[k].quality.stoi, 0.0f);
+    EXPECT_LT(q[k].quality.stoi, 1.0f);
+  }
+}
+
+TEST(OnlineSqa, QeSmallFileWithWrongTensorsIsAClearConfigureError) {
+  auto state = quality::qe_small_random_state(3);
+  state.erase(state.begin());
+  const auto missing_name = quality::qe_small_random_state(3).begin()->first;
+  const auto p = test::sqa_scratch_dir() / "qe_missing.safetensors";
+  nn::write_safetensors(p, state, quality::qe_small_metadata());
+  SqaHarness h;
+  h.set("model", p.string());
+  const auto m = config_error(h);
+  EXPECT_THAT(m, HasSubstr("parameter model: quality model "));
+  EXPECT_THAT(m, HasSubstr("(architecture 'qe-s')"));
+  EXPECT_THAT(m, HasSubstr(missing_name));
 }
