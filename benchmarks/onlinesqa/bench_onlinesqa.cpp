@@ -1,0 +1,91 @@
+// onlinesqa's costs: QE-S on one 3 s window (one thread), the response path from a window's
+// handoff to its result being ready for publication (worker wake + estimate), and the VAD per
+// 10 ms frame. Random QE-S weights: the cost does not depend on their values.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "masa/quality_estimation/qe_small.hpp"
+#include "masa/voice_activity/voice_activity_detector.hpp"
+#include "onlinesqa/quality_worker.hpp"
+
+using namespace masa;
+
+namespace {
+constexpr int kWindow = 48000;  // 3 s at 16 kHz
+
+std::vector<float> test_window() {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> g(0.0f, 0.05f);
+  std::vector<float> x(kWindow);
+  for (int i = 0; i < kWindow; ++i) x[static_cast<size_t>(i)] = 0.2f * std::sin(0.03f * static_cast<float>(i)) + g(rng);
+  return x;
+}
+
+quality::QeSmallWeights random_weights() {
+  nn::SafeTensors st;
+  st.mutable_tensors() = quality::qe_small_random_state(1);
+  st.mutable_metadata() = quality::qe_small_metadata();
+  return quality::QeSmallWeights::load(st);
+}
+
+class QeSmallAdapter : public agents::sqa::QualityEstimator {
+ public:
+  explicit QeSmallAdapter(const quality::QeSmallWeights& w) : w_(w) {}
+  void prepare(int n) override { m_.configure(w_, n); }
+  agents::sqa::WindowQuality estimate(std::span<const float> x) override {
+    const auto q = m_.process(x);
+    return {q.stoi, q.si_sdr_db};
+  }
+  std::string describe() const override { return "qe-small"; }
+
+ private:
+  const quality::QeSmallWeights& w_;
+  quality::QeSmall m_;
+};
+}  // namespace
+
+static void BM_QeSmallWindow(benchmark::State& state) {
+  const auto w = random_weights();
+  quality::QeSmall m;
+  m.configure(w, kWindow);
+  const auto x = test_window();
+  for (auto _ : state) benchmark::DoNotOptimize(m.process(x));
+}
+BENCHMARK(BM_QeSmallWindow)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Window handed to the worker → result ready on the agent's side (what onlinesqa adds to a
+// window's response time before the host's block boundary).
+static void BM_OnlineSqaHandoffToResult(benchmark::State& state) {
+  const auto w = random_weights();
+  QeSmallAdapter est(w);
+  est.prepare(kWindow);
+  agents::sqa::QualityWorker worker;
+  worker.start(est, kWindow, 4);
+  const auto x = test_window();
+  for (auto _ : state) {
+    auto* job = worker.free_slot();
+    std::copy(x.begin(), x.end(), job->samples.begin());
+    worker.submit();
+    while (!worker.oldest_ready()) {
+    }
+    benchmark::DoNotOptimize(worker.oldest().result);
+    worker.collect();
+  }
+  worker.stop();
+}
+BENCHMARK(BM_OnlineSqaHandoffToResult)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+static void BM_VadFrame(benchmark::State& state) {
+  vad::VoiceActivityDetector v;
+  v.configure({});
+  const auto x = test_window();
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(v.process({x.data() + i, 160}));
+    i = (i + 160) % (x.size() - 160);
+  }
+}
+BENCHMARK(BM_VadFrame)->Unit(benchmark::kMicrosecond);
