@@ -4,6 +4,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -31,20 +33,14 @@ quality::QeSmallWeights random_weights() {
   return quality::QeSmallWeights::load(st);
 }
 
-class QeSmallAdapter : public agents::sqa::QualityEstimator {
- public:
-  explicit QeSmallAdapter(const quality::QeSmallWeights& w) : w_(w) {}
-  void prepare(int n) override { m_.configure(w_, n); }
-  agents::sqa::WindowQuality estimate(std::span<const float> x) override {
-    const auto q = m_.process(x);
-    return {q.stoi, q.si_sdr_db};
-  }
-  std::string describe() const override { return "qe-small"; }
-
- private:
-  const quality::QeSmallWeights& w_;
-  quality::QeSmall m_;
-};
+// The agent's own qe-small estimator, loaded the way the agent loads it.
+std::unique_ptr<agents::sqa::QualityEstimator> agent_estimator() {
+  const auto p = std::filesystem::temp_directory_path() / "bench_onlinesqa_qe.safetensors";
+  nn::write_safetensors(p, quality::qe_small_random_state(1), quality::qe_small_metadata());
+  auto e = agents::sqa::load_quality_estimator(p);
+  std::filesystem::remove(p);
+  return e;
+}
 }  // namespace
 
 static void BM_QeSmallWindow(benchmark::State& state) {
@@ -59,11 +55,10 @@ BENCHMARK(BM_QeSmallWindow)->Unit(benchmark::kMillisecond)->UseRealTime();
 // Window handed to the worker → result ready on the agent's side (what onlinesqa adds to a
 // window's response time before the host's block boundary).
 static void BM_OnlineSqaHandoffToResult(benchmark::State& state) {
-  const auto w = random_weights();
-  QeSmallAdapter est(w);
-  est.prepare(kWindow);
+  auto est = agent_estimator();
+  est->prepare(kWindow);
   agents::sqa::QualityWorker worker;
-  worker.start(est, kWindow, 4);
+  worker.start(*est, kWindow, 4);
   const auto x = test_window();
   for (auto _ : state) {
     auto* job = worker.free_slot();
