@@ -37,7 +37,8 @@ StftLoss multi_resolution_stft_loss(const torch::Tensor& estimate, const torch::
 torch::Tensor enhancer_loss(const torch::Tensor& estimate, const torch::Tensor& reference,
                             const EnhancerLossWeights& w) {
   const auto stft = multi_resolution_stft_loss(estimate, reference);
-  return torch::l1_loss(estimate, reference) + w.factor_sc * stft.sc + w.factor_mag * stft.mag;
+  const auto level = reference.std(-1, /*unbiased=*/false, /*keepdim=*/true) + 1e-4;
+  return torch::l1_loss(estimate / level, reference / level) + w.factor_sc * stft.sc + w.factor_mag * stft.mag;
 }
 
 }  // namespace masa::training

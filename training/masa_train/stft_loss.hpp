@@ -13,11 +13,14 @@ struct StftLoss {
 StftLoss multi_resolution_stft_loss(const torch::Tensor& estimate, const torch::Tensor& reference);
 
 struct EnhancerLossWeights {
-  double factor_sc = 0.5;
-  double factor_mag = 0.5;
+  double factor_sc = 0.1;
+  double factor_mag = 0.1;
 };
 
-// L1 + factor_sc·SC + factor_mag·LM.
+// L1 + factor_sc·SC + factor_mag·LM, the L1 taken on both signals divided by the reference's
+// standard deviation (per example). Our scenes' speech images have an RMS of a few hundredths,
+// so a raw L1 is two orders of magnitude below the STFT terms and the waveform (hence SI-SDR)
+// is barely trained; dividing by the level makes the L1 level-independent, like SI-SDR.
 torch::Tensor enhancer_loss(const torch::Tensor& estimate, const torch::Tensor& reference,
                             const EnhancerLossWeights& w);
 
