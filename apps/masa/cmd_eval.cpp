@@ -1,4 +1,4 @@
-// masa eval (--scene DIR | --preset NAME) [--sets A,B,C] [--window last:30] [--json] [--out DIR]
+// masa eval (--scene DIR | --preset NAME) [--sets A,B,C] [--window last:30] [--set A.P=V] [--json] [--out DIR]
 #include <unistd.h>
 
 #include <algorithm>
@@ -66,6 +66,7 @@ std::function<int()> add_eval(CLI::App& app) {
   struct Options {
     fs::path scene, out;
     std::string preset, sets = "Linear,FrequencySelection,DOACorrection", window = "last:30";
+    std::vector<std::string> overrides;
     bool json = false, no_pesq = false, overwrite = false;
   };
   auto o = std::make_shared<Options>();
@@ -76,6 +77,8 @@ std::function<int()> add_eval(CLI::App& app) {
   app.add_option("--sets", o->sets, "comma-separated agent sets (names in configs/sets/ or YAML paths)")->capture_default_str();
   app.add_option("--window", o->window, "scored time span: all, last:SECONDS, first:SECONDS or FROM:TO")->capture_default_str();
   app.add_option("-o,--out", o->out, "keep the runs and write table.md / table.json here (default: a temporary directory, removed)");
+  app.add_option("--set", o->overrides,
+                 "override a parameter: AGENT.PARAM=VALUE (repeatable); applies to every set with that agent");
   app.add_flag("--overwrite", o->overwrite, "replace an existing --out directory");
   app.add_flag("--json", o->json, "print the table as JSON instead of Markdown");
   app.add_flag("--no-pesq", o->no_pesq, "skip the external PESQ backend");
@@ -103,16 +106,14 @@ std::function<int()> add_eval(CLI::App& app) {
     }
     const fs::path scene_dir = o->preset.empty() ? o->scene : simulate_preset(o->preset, work / "scene");
     const auto scene = masa::cli::load_scene(scene_dir);
+    const auto overrides = masa::cli::overrides_per_set(sets, o->overrides, {});
     std::vector<masa::cli::SetScore> rows;
-    for (const auto& set : sets) {
-      masa::cli::OfflineRunRequest req;
-      req.set = set;
-      req.input = scene_dir / "mixture.wav";
-      req.out = work / "runs" / fs::path(set).stem();
-      req.overwrite = true;
-      std::fprintf(stderr, "eval: running %s on %s\n", set.c_str(), req.input.string().c_str());
-      masa::cli::run_offline(req);
-      rows.push_back(masa::cli::score_run(scene, req.out, window, !o->no_pesq));
+    for (size_t i = 0; i < sets.size(); ++i) {
+      std::fprintf(stderr, "eval: running %s on %s\n", sets[i].c_str(), (scene_dir / "mixture.wav").string().c_str());
+      masa::cli::SetRunOptions run;
+      run.overrides = overrides[i];
+      run.with_pesq = !o->no_pesq;
+      rows.push_back(masa::cli::run_and_score_set(scene, sets[i], work / "runs" / fs::path(sets[i]).stem(), window, run));
       for (const auto& n : rows.back().notices) std::fprintf(stderr, "notice: %s\n", n.c_str());
     }
     const std::string md = masa::cli::eval_markdown(rows, scene, window);

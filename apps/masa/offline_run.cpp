@@ -176,6 +176,29 @@ nlohmann::json statistics(const rt::Graph& g) {
 
 }  // namespace
 
+std::vector<MissingModelFile> missing_model_files(const std::string& set_name, const std::vector<std::string>& overrides,
+                                                  const fs::path& data_dir_in) {
+  const fs::path data_dir = data_dir_in.empty() ? rt::default_data_dir() : data_dir_in;
+  const rt::SetConfig set = rt::load_set(set_name, data_dir);
+  rt::GraphOptions gopt;
+  gopt.data_dir = data_dir;
+  for (const auto& o : overrides) gopt.overrides.push_back(rt::parse_override(o));
+  // Audio edges from `input` need a channel count: the one the set's array will check for.
+  gopt.input_channels = set.array.empty() ? 1 : rt::load_array(set.array, data_dir).mic_count();
+  const rt::Graph graph = rt::build_graph(set, gopt);
+  std::vector<MissingModelFile> out;
+  for (const auto& h : graph.agents) {
+    for (const auto& p : h->declaration().params()) {
+      if (p.name() != "model") continue;
+      const fs::path file(p.value_text());
+      const fs::path resolved = file.is_absolute() ? file : data_dir / file;
+      std::error_code ec;
+      if (!fs::exists(resolved, ec)) out.push_back({h->name(), h->type(), resolved});
+    }
+  }
+  return out;
+}
+
 nlohmann::json run_offline(const OfflineRunRequest& req) {
   const fs::path data_dir = req.data_dir.empty() ? rt::default_data_dir() : req.data_dir;
   const rt::SetConfig set = rt::load_set(req.set, data_dir);

@@ -31,6 +31,17 @@ audio_io::AudioData load_input(const std::filesystem::path& path, const std::fun
 // Runs and returns the manifest (also written as DIR/manifest.json). Throws on bad input.
 nlohmann::json run_offline(const OfflineRunRequest& request);
 
+// The files a set's agents would load that are not there: every parameter named `model` (the
+// convention of the agents that load weights: demucs, demucsmix, onlinesqa, freqselect),
+// resolved like ConfigureContext::resolve. Builds the graph (parameters checked) but configures
+// nothing, so it is cheap and loads no model. Throws ConfigError as build_graph does.
+struct MissingModelFile {
+  std::string agent, type;
+  std::filesystem::path path;
+};
+std::vector<MissingModelFile> missing_model_files(const std::string& set, const std::vector<std::string>& overrides,
+                                                  const std::filesystem::path& data_dir);
+
 // Hex SHA-256 of a file's bytes.
 std::string sha256_file(const std::filesystem::path& path);
 

@@ -11,7 +11,9 @@
 
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/runtime/agent.hpp"
+#include "masa/runtime/array_config.hpp"
 #include "masa/runtime/set_config.hpp"
+#include "offline_run.hpp"
 
 namespace masa::cli {
 
@@ -232,6 +234,47 @@ SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow
     r.speech = compute_metrics(rs, ys, kRate16, with_pesq);
   }
   return r;
+}
+
+std::vector<std::vector<std::string>> overrides_per_set(const std::vector<std::string>& sets,
+                                                        const std::vector<std::string>& overrides, const fs::path& data_dir) {
+  std::vector<rt::SetConfig> configs;
+  for (const auto& s : sets) configs.push_back(rt::load_set(s, data_dir.empty() ? rt::default_data_dir() : data_dir));
+  std::vector<std::vector<std::string>> out(sets.size());
+  for (const auto& text : overrides) {
+    const rt::ParamOverride o = rt::parse_override(text);
+    bool used = false;
+    for (size_t i = 0; i < configs.size(); ++i) {
+      for (const auto& a : configs[i].agents) {
+        if (a.name != o.agent) continue;
+        out[i].push_back(text);
+        used = true;
+        break;
+      }
+    }
+    if (!used) {
+      std::string names;
+      for (const auto& c : configs) names += (names.empty() ? "" : ", ") + c.name;
+      throw ConfigError("--set " + text + ": none of the sets (" + names + ") has an agent named '" + o.agent + "'");
+    }
+  }
+  return out;
+}
+
+SetScore run_and_score_set(const Scene& scene, const std::string& set, const fs::path& run_dir, const EvalWindow& window,
+                           const SetRunOptions& options) {
+  OfflineRunRequest req;
+  req.set = set;
+  req.input = scene.dir / "mixture.wav";
+  req.out = run_dir;
+  req.overrides = options.overrides;
+  req.overwrite = true;
+  req.progress = options.progress;
+  req.data_dir = options.data_dir;
+  const nlohmann::json manifest = run_offline(req);
+  SetScore score = score_run(scene, run_dir, window, options.with_pesq);
+  score.run_wall_s = manifest.value("wall_seconds", 0.0);
+  return score;
 }
 
 std::string eval_markdown(const std::vector<SetScore>& rows, const Scene& scene, const EvalWindow& window) {

@@ -53,6 +53,7 @@ int64_t audio_path_latency(const nlohmann::json& manifest, const std::filesystem
 struct SetScore {
   std::string set;
   std::filesystem::path run_dir;
+  double run_wall_s = 0;  // the offline run (run_and_score_set only)
   int64_t latency_48k = 0, latency_16k = 0;
   double t0 = 0, t1 = 0;  // the window used for the speech metrics (may end early)
   std::optional<metrics::DoaErrorResult> doa;  // empty when the run published no /theta
@@ -62,6 +63,25 @@ struct SetScore {
 
 // Scores one finished run directory against the scene.
 SetScore score_run(const Scene& scene, const std::filesystem::path& run_dir, const EvalWindow& window, bool with_pesq);
+
+// `--set AGENT.PARAM=VALUE` across several sets: an override applies to every set that has an
+// agent of that name, so one option can aim a model file at the sets that load it. Returns the
+// overrides for each set, in the order of `sets`; throws ConfigError naming the override when
+// no set has its agent (or it does not parse).
+std::vector<std::vector<std::string>> overrides_per_set(const std::vector<std::string>& sets,
+                                                        const std::vector<std::string>& overrides,
+                                                        const std::filesystem::path& data_dir);
+
+struct SetRunOptions {
+  std::vector<std::string> overrides;  // for this set only (overrides_per_set)
+  std::filesystem::path data_dir;      // empty = default
+  bool progress = true;
+  bool with_pesq = true;
+};
+// Runs `set` on SCENE/mixture.wav with the offline executor into run_dir (replaced; written
+// whole or not at all) and scores it: one row of the table.
+SetScore run_and_score_set(const Scene& scene, const std::string& set, const std::filesystem::path& run_dir,
+                           const EvalWindow& window, const SetRunOptions& options);
 
 // The table: Markdown and JSON.
 std::string eval_markdown(const std::vector<SetScore>& rows, const Scene& scene, const EvalWindow& window);

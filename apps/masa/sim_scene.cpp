@@ -117,11 +117,6 @@ std::string read_file(const fs::path& p) {
   return os.str();
 }
 
-fs::path resolve_scene(const std::string& name_or_path, const fs::path& data_dir) {
-  fs::path p(name_or_path);
-  if (p.has_extension() || p.has_parent_path()) return p;
-  return data_dir / "configs" / "scenes" / (name_or_path + ".yaml");
-}
 
 std::vector<sim::AzimuthKnot> parse_azimuth(const Ctx& c, const YAML::Node& n, const std::string& field) {
   if (n.IsScalar()) return {{0.0, c.number(n, field)}};
@@ -363,9 +358,15 @@ sim::SceneSpec parse_scene_spec(const std::string& text, const std::string& sour
   return s;
 }
 
+fs::path scene_spec_path(const std::string& name_or_path, const fs::path& data_dir) {
+  fs::path p(name_or_path);
+  if (p.has_extension() || p.has_parent_path()) return p;
+  return data_dir / "configs" / "scenes" / (name_or_path + ".yaml");
+}
+
 sim::SceneSpec load_scene_spec(const std::string& name_or_path, const fs::path& data_dir,
                                const SceneSpecOptions& options) {
-  const fs::path p = resolve_scene(name_or_path, data_dir);
+  const fs::path p = scene_spec_path(name_or_path, data_dir);
   std::error_code ec;
   if (!fs::exists(p, ec)) {
     std::string known;

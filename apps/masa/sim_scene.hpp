@@ -29,6 +29,8 @@ sim::SceneSpec load_scene_spec(const std::string& name_or_path, const std::files
 sim::SceneSpec parse_scene_spec(const std::string& yaml_text, const std::string& source,
                                 const std::filesystem::path& data_dir, const SceneSpecOptions& options = {});
 std::vector<std::string> available_scenes(const std::filesystem::path& data_dir);
+// The file a scene name stands for: a path as given, a bare name under data_dir/configs/scenes/.
+std::filesystem::path scene_spec_path(const std::string& name_or_path, const std::filesystem::path& data_dir);
 
 // Speech from the asterisk prompts, urban sounds from the synthesizers (libs/scene_signals).
 using scene_signals::make_signal_provider;
