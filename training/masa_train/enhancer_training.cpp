@@ -228,7 +228,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
 
   model->train();
   while (r.steps < o.budget.steps) {
-    if (o.budget.time_limit_min > 0 && clock.seconds() >= o.budget.time_limit_min * 60.0) {
+    if (o.budget.out_of_time(clock.seconds())) {
       std::printf("time limit reached at step %lld\n", static_cast<long long>(r.steps));
       break;
     }
@@ -246,9 +246,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     if (r.steps % o.log_every == 0) {
       const double seg_s = clock.this_segment() - loop_start;
       const double rate = static_cast<double>(r.steps - first) * step_audio / std::max(seg_s, 1e-9);
-      const double per_step = seg_s / static_cast<double>(r.steps - first);
-      double eta = static_cast<double>(o.budget.steps - r.steps) * per_step;
-      if (o.budget.time_limit_min > 0) eta = std::min(eta, o.budget.time_limit_min * 60.0 - clock.seconds());
+      const double eta = o.budget.eta_s(r.steps, r.steps - first, seg_s, clock.seconds());
       std::printf("step %lld/%lld loss %.4f  %.1f audio s/s  %.2f h of audio  ETA %s\n",
                   static_cast<long long>(r.steps), static_cast<long long>(o.budget.steps), running / running_n, rate,
                   r.audio_s / 3600.0, clock_text(eta).c_str());

@@ -92,6 +92,32 @@ struct SceneArgs {
   }
 };
 
+// Options every training command has.
+void add_run_options(CLI::App& app, std::string& out, std::string& export_to, RunBudget& budget, bool& resume,
+                     uint64_t& seed, int& threads) {
+  app.add_option("--out", out, "run folder (checkpoints, log.jsonl, best.safetensors)")->required();
+  app.add_option("--export", export_to, "copy the best model here at the end (+ .training.json)");
+  app.add_option("--steps", budget.steps, "training steps")->capture_default_str();
+  app.add_option("--time-limit", budget.time_limit_min, "stop after this many minutes (0 = none)")
+      ->capture_default_str();
+  app.add_flag("--resume", resume, "continue the checkpoint in --out");
+  app.add_option("--seed", seed, "seed of the weights, the scenes and the batches")->capture_default_str();
+  app.add_option("--threads", threads, "torch threads")->capture_default_str();
+}
+
+// Writes the run's training.json and, when asked, copies the best model and the card data.
+void finish_run(const std::string& out, const std::string& export_to, const nlohmann::json& card) {
+  TrainingRun::write_json(fs::path(out) / "training.json", card);
+  if (export_to.empty()) return;
+  const fs::path dest = export_to;
+  if (!dest.parent_path().empty()) fs::create_directories(dest.parent_path());
+  fs::copy_file(fs::path(out) / "best.safetensors", dest, fs::copy_options::overwrite_existing);
+  fs::path side = dest;
+  side.replace_extension(".training.json");
+  TrainingRun::write_json(side, card);
+  std::printf("exported %s and %s\n", dest.c_str(), side.c_str());
+}
+
 ProviderFactory providers() {
   return [] { return scene_signals::make_signal_provider({}); };
 }
@@ -104,14 +130,7 @@ struct EnhancerArgs {
   size_t pool = 128;
 
   void add(CLI::App& app) {
-    app.add_option("--out", out, "run folder (checkpoints, log.jsonl, best.safetensors)")->required();
-    app.add_option("--export", export_to, "copy the best model here at the end (+ .training.json)");
-    app.add_option("--steps", o.budget.steps, "training steps")->capture_default_str();
-    app.add_option("--time-limit", o.budget.time_limit_min, "stop after this many minutes (0 = none)")
-        ->capture_default_str();
-    app.add_flag("--resume", o.resume, "continue the checkpoint in --out");
-    app.add_option("--seed", o.seed, "seed of the weights, the scenes and the batches")->capture_default_str();
-    app.add_option("--threads", o.threads, "torch threads")->capture_default_str();
+    add_run_options(app, out, export_to, o.budget, o.resume, o.seed, o.threads);
     app.add_option("--batch", o.batch, "segments per step")->capture_default_str();
     app.add_option("--segment", o.segment_s, "seconds per training segment")->capture_default_str();
     app.add_option("--lr", o.learning_rate, "Adam learning rate")->capture_default_str();
@@ -166,19 +185,10 @@ int run_enhancer(const std::string& arch, EnhancerArgs& a, const std::string& cm
                            {"scene_duration_s", a.scene.duration_s},
                            {"steering_error_deg", {a.scene.min_error, a.scene.max_error}},
                            {"target", "the target's reverberant image at the reference mic, 16 kHz"}}}};
-  TrainingRun::write_json(fs::path(a.out) / "training.json", card);
   std::printf("done: %lld steps, %s, %.2f h of audio; best validation at step %lld\n",
               static_cast<long long>(r.steps), clock_text(r.wall_s).c_str(), r.audio_s / 3600.0,
               static_cast<long long>(r.best_step));
-  if (!a.export_to.empty()) {
-    fs::create_directories(fs::path(a.export_to).parent_path().empty() ? fs::path(".")
-                                                                        : fs::path(a.export_to).parent_path());
-    fs::copy_file(fs::path(a.out) / "best.safetensors", a.export_to, fs::copy_options::overwrite_existing);
-    fs::path side = a.export_to;
-    side.replace_extension(".training.json");
-    TrainingRun::write_json(side, card);
-    std::printf("exported %s and %s\n", a.export_to.c_str(), side.c_str());
-  }
+  finish_run(a.out, a.export_to, card);
   return 0;
 }
 
@@ -188,8 +198,7 @@ struct QualityArgs {
   std::string out, export_to, demucs, demucsmix;
 
   void add(CLI::App& app) {
-    app.add_option("--out", out, "run folder (labelled windows, checkpoints, log.jsonl, best.safetensors)")->required();
-    app.add_option("--export", export_to, "copy the best model here at the end (+ .training.json)");
+    add_run_options(app, out, export_to, o.budget, o.resume, o.seed, o.threads);
     app.add_option("--demucs", demucs, "demucs model whose outputs are labelled too")->check(CLI::ExistingFile);
     app.add_option("--demucsmix", demucsmix, "demucsmix model whose outputs are labelled too")
         ->check(CLI::ExistingFile);
@@ -197,12 +206,6 @@ struct QualityArgs {
     app.add_option("--validation-scenes", o.validation_scenes, "held-out scenes")->capture_default_str();
     app.add_option("--steering-errors", o.data.steering_errors, "beams per scene (0° and random 0–30°)")
         ->capture_default_str();
-    app.add_option("--steps", o.budget.steps, "training steps (batches)")->capture_default_str();
-    app.add_option("--time-limit", o.budget.time_limit_min, "stop after this many minutes (0 = none)")
-        ->capture_default_str();
-    app.add_flag("--resume", o.resume, "continue the checkpoint in --out");
-    app.add_option("--seed", o.seed, "seed")->capture_default_str();
-    app.add_option("--threads", o.threads, "torch threads")->capture_default_str();
     app.add_option("--render-threads", o.render_threads, "threads labelling scenes")->capture_default_str();
     app.add_option("--batch", o.batch, "windows per step")->capture_default_str();
     app.add_option("--lr", o.learning_rate, "Adam learning rate")->capture_default_str();
@@ -241,16 +244,9 @@ int run_quality(QualityArgs& a, const std::string& cmd) {
                            {"enhancers", {a.demucs, a.demucsmix}},
                            {"window_samples", o.data.window},
                            {"labels", "STOI and SI-SDR (clipped to [-20, 40] dB) against the target's reverberant image"}}}};
-  TrainingRun::write_json(fs::path(a.out) / "training.json", card);
   std::printf("done: %lld steps in %s; best validation at step %lld\n", static_cast<long long>(r.steps),
               clock_text(r.wall_s).c_str(), static_cast<long long>(r.best_step));
-  if (!a.export_to.empty()) {
-    fs::copy_file(fs::path(a.out) / "best.safetensors", a.export_to, fs::copy_options::overwrite_existing);
-    fs::path side = a.export_to;
-    side.replace_extension(".training.json");
-    TrainingRun::write_json(side, card);
-    std::printf("exported %s and %s\n", a.export_to.c_str(), side.c_str());
-  }
+  finish_run(a.out, a.export_to, card);
   return 0;
 }
 

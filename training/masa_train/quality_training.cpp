@@ -207,7 +207,7 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
   };
   model->train();
   while (r.steps < o.budget.steps) {
-    if (o.budget.time_limit_min > 0 && clock.seconds() >= o.budget.time_limit_min * 60.0) {
+    if (o.budget.out_of_time(clock.seconds())) {
       std::printf("time limit reached at step %lld\n", static_cast<long long>(r.steps));
       break;
     }
@@ -231,14 +231,12 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
     running += loss.item<double>();
     ++running_n;
     if (r.steps % o.log_every == 0) {
-      const double per_step = (clock.this_segment() - loop_start) / static_cast<double>(r.steps - first);
+      const double seg_s = clock.this_segment() - loop_start;
+      const double per_step = seg_s / static_cast<double>(r.steps - first);
       std::printf("step %lld/%lld (epoch %lld) loss %.4f  %.1f windows/s  ETA %s\n", static_cast<long long>(r.steps),
                   static_cast<long long>(o.budget.steps), static_cast<long long>(epoch), running / running_n,
                   o.batch / per_step,
-                  clock_text(std::min(static_cast<double>(o.budget.steps - r.steps) * per_step,
-                                      o.budget.time_limit_min > 0 ? o.budget.time_limit_min * 60 - clock.seconds()
-                                                                  : INFINITY))
-                      .c_str());
+                  clock_text(o.budget.eta_s(r.steps, r.steps - first, seg_s, clock.seconds())).c_str());
       std::fflush(stdout);
       run.log({{"step", r.steps}, {"loss", running / running_n}, {"wall_s", clock.seconds()}});
       running = 0;

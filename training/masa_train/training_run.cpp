@@ -1,5 +1,6 @@
 #include "training_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -34,6 +35,12 @@ void TrainingRun::write_json(const std::filesystem::path& path, const nlohmann::
     if (!f) throw std::runtime_error(tmp + ": write failed");
   }
   std::filesystem::rename(tmp, path);
+}
+
+double RunBudget::eta_s(int64_t step, int64_t done, double segment_s, double wall_s) const {
+  double eta = done > 0 ? static_cast<double>(steps - step) * segment_s / static_cast<double>(done) : INFINITY;
+  if (time_limit_min > 0) eta = std::min(eta, time_limit_min * 60.0 - wall_s);
+  return eta;
 }
 
 std::string clock_text(double seconds) {

@@ -14,6 +14,11 @@ namespace masa::training {
 struct RunBudget {
   int64_t steps = 1000;
   double time_limit_min = 0.0;  // 0 = none; the run stops at the first step past it
+
+  bool out_of_time(double wall_s) const { return time_limit_min > 0 && wall_s >= time_limit_min * 60.0; }
+  // Seconds left: by the step rate of this segment (`done` steps in `segment_s`), capped by the
+  // time limit.
+  double eta_s(int64_t step, int64_t done, double segment_s, double wall_s) const;
 };
 
 // out/checkpoint/{model.pt, optimizer.pt, state.json}; out/log.jsonl; out/best.safetensors.
