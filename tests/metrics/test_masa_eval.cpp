@@ -170,6 +170,24 @@ TEST_F(EvalCli, BadInputsAreNamed) {
   EXPECT_NE(joined(d).find((dir / "missing").string() + ": not a scene directory"), std::string::npos) << joined(d);
 }
 
+TEST_F(EvalCli, SetOverridesReachEverySetWithThatAgent) {
+  // θ after 1 s: 35° instead of 31° (truth 30°), in both sets.
+  const auto r = run_masa({"eval", "--scene", scene.string(), "--sets", set("EchoAligned") + "," + set("EchoLying"), "--window",
+                           "last:1.5", "--json", "--set", "echo.theta_after=35"});
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const auto& s : j["sets"]) EXPECT_NEAR(s["doa"]["mean_abs_deg"].get<double>(), 5.0, 1e-5) << s["set"];
+  // An override no set can take is named with the sets.
+  const auto bad = run_masa({"eval", "--scene", scene.string(), "--sets", set("EchoAligned"), "--set", "demucs.model=x.safetensors"});
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_NE(bad.err.find("--set demucs.model=x.safetensors: none of the sets (EchoAligned) has an agent named 'demucs'"),
+            std::string::npos)
+      << bad.err;
+  const auto unparsed = run_masa({"eval", "--scene", scene.string(), "--sets", set("EchoAligned"), "--set", "echo"});
+  EXPECT_EQ(unparsed.rc, 1);
+  EXPECT_NE(unparsed.err.find("echo"), std::string::npos) << unparsed.err;
+}
+
 TEST_F(EvalCli, PresetWithoutTheSimulatorSaysSo) {
   const auto& cmds = masa::cli::commands();
   if (std::any_of(cmds.begin(), cmds.end(), [](const auto& c) { return c.name == "sim"; }))

@@ -1,0 +1,30 @@
+#include "demo_test_support.hpp"
+
+#include "masa/enhancement/demucs.hpp"
+#include "masa/nn/safetensors.hpp"
+#include "masa/quality_estimation/qe_small.hpp"
+
+namespace masa::test {
+
+DemoModels write_random_demo_models(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  DemoModels m{dir / "demucs.safetensors", dir / "demucsmix.safetensors", dir / "qe.safetensors"};
+  enhancement::DemucsConfig c;
+  c.hidden = 8;
+  c.depth = 4;
+  c.resample = 1;
+  auto meta = c.to_metadata();
+  meta["architecture"] = enhancement::kArchDemucs;
+  nn::write_safetensors(m.demucs, enhancement::demucs_random_state(c, enhancement::kArchDemucs, 1), meta);
+  meta["architecture"] = enhancement::kArchDemucsMix;
+  nn::write_safetensors(m.demucsmix, enhancement::demucs_random_state(c, enhancement::kArchDemucsMix, 2), meta);
+  nn::write_safetensors(m.qe, quality::qe_small_random_state(3), quality::qe_small_metadata());
+  return m;
+}
+
+std::vector<std::string> model_overrides(const DemoModels& m) {
+  return {"--set", "demucs.model=" + m.demucs.string(), "--set", "demucsmix.model=" + m.demucsmix.string(),
+          "--set", "onlinesqa.model=" + m.qe.string()};
+}
+
+}  // namespace masa::test
