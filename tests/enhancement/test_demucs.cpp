@@ -127,6 +127,22 @@ TEST(SincResampler, UpsampleInterpolatesAndDownsampleInverts) {
   }
 }
 
+// Regression: the shipped small model configured for the agents' 8192-sample blocks threw
+// "product shape was not reserved" on a shorter final block.
+TEST(Demucs, EveryBlockLengthUpToTheConfiguredMaximumRuns) {
+  const auto c = small(16, 4, 1);
+  const auto st = random_file(c, enhancement::kArchDemucs, "lengths.safetensors");
+  const auto w = enhancement::DemucsWeights::load(st);
+  enhancement::Demucs d;
+  d.configure(w, 8192);
+  for (int n : {1, 100, 777, 2600, 4095, 5000, 6001, 8191, 8192}) {
+    const auto x = noise(n, static_cast<uint32_t>(n));
+    std::vector<float> y(static_cast<size_t>(n));
+    ASSERT_NO_THROW(d.process(x, y)) << n;
+    for (float v : y) ASSERT_TRUE(std::isfinite(v)) << n;
+  }
+}
+
 TEST(Demucs, BlocksAreIndependentAndScaleEquivariant) {
   auto c = small(8, 4, 2);
   c.floor = 0.0;  // with no floor, normalisation makes the model exactly scale-equivariant

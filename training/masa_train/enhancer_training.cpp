@@ -97,15 +97,16 @@ struct Losses {
 };
 
 Losses compute_loss(DemucsTorch& model, const EnhancerTrainingOptions& o, const torch::Tensor& m,
-                    const torch::Tensor& q, const torch::Tensor& clean) {
+                    const torch::Tensor& q, const torch::Tensor& clean, bool training) {
   if (o.arch == enhancement::kArchDemucs) {
     auto y = model->forward(m);
     return {enhancer_loss(y, clean, o.loss), y};
   }
-  // demucsmix (specs/models.md §2.3): the input is rebuilt as residual + clean, and the noise
-  // decoder learns the residual.
+  // demucsmix (specs/models.md §2.3): the noise decoder learns the residual; in training the
+  // input is rebuilt as residual + clean (the reference's noise_normalize), in validation it is
+  // the beam itself, as at run time.
   const auto n = residual(m, clean);
-  auto [s_hat, n_hat] = model->forward_mix(n + clean, q);
+  auto [s_hat, n_hat] = model->forward_mix(training ? n + clean : m, q);
   return {enhancer_loss(s_hat, clean, o.loss) + enhancer_loss(n_hat, n, o.loss), s_hat};
 }
 
@@ -120,7 +121,7 @@ nlohmann::json run_validation(DemucsTorch& model, const EnhancerTrainingOptions&
     const auto c = to_tensor(ex.clean.data(), n).view({1, 1, n});
     torch::Tensor q;
     if (o.arch == enhancement::kArchDemucsMix) q = to_tensor(ex.interference_beam.data(), n).view({1, 1, n});
-    const auto l = compute_loss(model, o, m, q, c);
+    const auto l = compute_loss(model, o, m, q, c, /*training=*/false);
     loss += l.total.item<double>();
     const auto y = l.speech_estimate.contiguous();
     sdr_in += metrics::si_sdr(ex.clean, ex.target_beam);
@@ -235,7 +236,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     pool.advance_to(r.steps);
     const Batch b = draw_batch(o, pool, r.steps, seg);
     optimizer.zero_grad();
-    const auto l = compute_loss(model, o, b.m, b.q, b.clean);
+    const auto l = compute_loss(model, o, b.m, b.q, b.clean, /*training=*/true);
     l.total.backward();
     if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), o.grad_clip);
     optimizer.step();

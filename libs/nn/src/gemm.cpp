@@ -55,10 +55,12 @@ Gemm::Gemm(Gemm&&) noexcept = default;
 Gemm& Gemm::operator=(Gemm&&) noexcept = default;
 
 void Gemm::reserve(int64_t m, int64_t n, int64_t k) {
-  // Streaming calls see every n up to the maximum; the blocking heuristic need not be monotonic,
-  // so take the largest buffers over n, n/2, …, 1 (and the same for m).
+  // Callers may run any n up to the maximum (a shorter last block, a streaming hop) and the
+  // blocking heuristic is not monotonic in n, so take the largest buffers over every n ≤ the
+  // maximum (halving only covered powers-of-two fractions: a 2600-frame block of a model
+  // reserved for 8192 failed). m is a layer's fixed width; halving it covers the kernels' m.
   for (int64_t mm = m; mm >= 1; mm /= 2) {
-    for (int64_t nn = n; nn >= 1; nn /= 2) {
+    for (int64_t nn = n; nn >= 1; --nn) {
       int64_t mc, nc, kc;
       active().blocking(mm, nn, k, mc, nc, kc);
       Impl::grow(impl_->a, impl_->size_a, static_cast<size_t>(kc * mc));
