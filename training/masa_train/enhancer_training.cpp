@@ -42,10 +42,14 @@ torch::Tensor to_tensor(const float* x, int64_t n) {
   return torch::from_blob(const_cast<float*>(x), {n}, torch::kFloat32).clone();
 }
 
-// The part of `m` that is not the clean signal at its best gain (specs/models.md §2.3 step 2).
-torch::Tensor residual(const torch::Tensor& m, const torch::Tensor& clean) {
+// m split into the target as the beam passes it, a·clean with a = <m, clean>/<clean, clean> the
+// least-squares gain, and the rest (specs/models.md §2.3 step 2).
+struct BeamParts {
+  torch::Tensor speech, noise;
+};
+BeamParts split_beam(const torch::Tensor& m, const torch::Tensor& clean) {
   const auto a = (m * clean).sum(-1, true) / ((clean * clean).sum(-1, true) + 1e-8);
-  return m - a * clean;
+  return {a * clean, m - a * clean};
 }
 
 struct Batch {
@@ -81,12 +85,12 @@ Batch draw_batch(const EnhancerTrainingOptions& o, const ExamplePool& pool, int6
   out.clean = torch::stack(cs).unsqueeze(1);
   if (mix) out.q = torch::stack(qs).unsqueeze(1);
   if (!mix && o.batch > 1 && std::uniform_real_distribution<double>(0, 1)(rng) < o.remix_probability) {
-    // Remix (the denoiser's augmentation): every clean segment gets another segment's residual.
+    // Remix (the denoiser's augmentation): every segment's target part gets another segment's rest.
     std::vector<int64_t> perm(static_cast<size_t>(o.batch));
     for (int b = 0; b < o.batch; ++b) perm[static_cast<size_t>(b)] = b;
     std::shuffle(perm.begin(), perm.end(), rng);
-    const auto noise = out.m - out.clean;
-    out.m = out.clean + noise.index_select(0, torch::tensor(perm, torch::kInt64));
+    const auto parts = split_beam(out.m, out.clean);
+    out.m = parts.speech + parts.noise.index_select(0, torch::tensor(perm, torch::kInt64));
   }
   return out;
 }
@@ -96,18 +100,19 @@ struct Losses {
   torch::Tensor speech_estimate;
 };
 
+// The targets are the beam's own parts: speech = a·clean, noise = m − a·clean, so speech + noise
+// is exactly the input and the model only has to take away, never to re-scale (the reference
+// trains on clean at gain 1 with the input rebuilt as noise + clean; here that rebuilt input
+// differed from real beams enough that validation on real beams lost 4 dB).
 Losses compute_loss(DemucsTorch& model, const EnhancerTrainingOptions& o, const torch::Tensor& m,
-                    const torch::Tensor& q, const torch::Tensor& clean, bool training) {
+                    const torch::Tensor& q, const torch::Tensor& clean) {
+  const auto parts = split_beam(m, clean);
   if (o.arch == enhancement::kArchDemucs) {
     auto y = model->forward(m);
-    return {enhancer_loss(y, clean, o.loss), y};
+    return {enhancer_loss(y, parts.speech, o.loss), y};
   }
-  // demucsmix (specs/models.md §2.3): the noise decoder learns the residual; in training the
-  // input is rebuilt as residual + clean (the reference's noise_normalize), in validation it is
-  // the beam itself, as at run time.
-  const auto n = residual(m, clean);
-  auto [s_hat, n_hat] = model->forward_mix(training ? n + clean : m, q);
-  return {enhancer_loss(s_hat, clean, o.loss) + enhancer_loss(n_hat, n, o.loss), s_hat};
+  auto [s_hat, n_hat] = model->forward_mix(m, q);
+  return {enhancer_loss(s_hat, parts.speech, o.loss) + enhancer_loss(n_hat, parts.noise, o.loss), s_hat};
 }
 
 nlohmann::json run_validation(DemucsTorch& model, const EnhancerTrainingOptions& o,
@@ -121,7 +126,7 @@ nlohmann::json run_validation(DemucsTorch& model, const EnhancerTrainingOptions&
     const auto c = to_tensor(ex.clean.data(), n).view({1, 1, n});
     torch::Tensor q;
     if (o.arch == enhancement::kArchDemucsMix) q = to_tensor(ex.interference_beam.data(), n).view({1, 1, n});
-    const auto l = compute_loss(model, o, m, q, c, /*training=*/false);
+    const auto l = compute_loss(model, o, m, q, c);
     loss += l.total.item<double>();
     const auto y = l.speech_estimate.contiguous();
     sdr_in += metrics::si_sdr(ex.clean, ex.target_beam);
@@ -236,7 +241,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     pool.advance_to(r.steps);
     const Batch b = draw_batch(o, pool, r.steps, seg);
     optimizer.zero_grad();
-    const auto l = compute_loss(model, o, b.m, b.q, b.clean, /*training=*/true);
+    const auto l = compute_loss(model, o, b.m, b.q, b.clean);
     l.total.backward();
     if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), o.grad_clip);
     optimizer.step();
