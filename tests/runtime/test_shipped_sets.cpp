@@ -3,6 +3,10 @@
 // builder (configure(), which may need model files, is not called here).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/registry.hpp"
@@ -29,4 +33,23 @@ TEST(ShippedSets, BuildWithTheRealAgents) {
     ++built;
   }
   EXPECT_GE(built, 2);  // Levels and Linear at least
+}
+
+// FixedSteering (the onlinesqa sweeps, scripts/sweeps/onlinesqa_sweeps.sh): the beamformer, demucs
+// and onlinesqa only, and nothing publishes /theta, so the steering stays at initial_doa.
+TEST(ShippedSets, FixedSteeringNeverMovesTheBeam) {
+  const std::filesystem::path data = MASA_SOURCE_DIR;
+  const SetConfig set = load_set("FixedSteering", data);
+  std::vector<std::string> types;
+  for (const auto& a : set.agents) types.push_back(a.type);
+  EXPECT_EQ(types, (std::vector<std::string>{"beamformphase", "demucs", "onlinesqa"}));
+  GraphOptions o;
+  o.data_dir = data;
+  o.input_channels = load_array(set.array, data).mic_count();
+  o.overrides = {parse_override("beamformphase.initial_doa=15"), parse_override("demucs.input_length=0.064"),
+                 parse_override("onlinesqa.window=0.5"), parse_override("onlinesqa.hop=0.5")};
+  const Graph g = build_graph(set, o);
+  EXPECT_NE(std::find(g.notices.begin(), g.notices.end(),
+                      "topic /theta has subscribers but no publisher in this set"),
+            g.notices.end());
 }
