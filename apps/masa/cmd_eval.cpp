@@ -84,8 +84,9 @@ std::function<int()> add_eval(CLI::App& app) {
   app.add_flag("--no-pesq", o->no_pesq, "skip the external PESQ backend");
   app.footer(
       "Each set runs on SCENE/mixture.wav with the offline executor. Its /jackaudio_filtered stream is compared with the "
-      "target's 16 kHz reverberant image at mic0, shifted by the set's declared audio-path latency (sum of the agents' "
-      "latency_samples from input to /jackaudio_filtered); /theta is scored against the target's azimuth over the window.");
+      "target's 16 kHz reverberant image at mic0, shifted by the content delay measured by cross-correlation within the "
+      "set's declared audio-path latency (sum of the agents' latency_samples from input to /jackaudio_filtered); /theta "
+      "is scored against the target's azimuth over the window.");
   // Checked while parsing, so a missing scene is a usage error (exit 2).
   app.callback([o] {
     if (o->scene.empty() && o->preset.empty()) throw CLI::RequiredError("--scene DIR or --preset NAME");

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "masa/audio_io/wav_file.hpp"
+#include "masa/metrics/alignment.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/set_config.hpp"
@@ -199,13 +200,17 @@ SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow
   if (enh.channels != 1 || enh.sample_rate != kRate16)
     throw ConfigError(enhanced_path.string() + ": expected mono 16 kHz");
   const auto& ref = scene.target_image_16k;
-  const int64_t d = r.latency_16k;
+  // The declared latency is when samples are published, not where their content lands in the
+  // recorded stream (demucs keeps sample positions, the beamformer's window shifts them by one
+  // hop): the content delay is measured within [0, declared latency + one block].
+  const int64_t d = metrics::estimate_delay(ref, enh.samples, r.latency_16k + kRate16 / 16);
+  r.content_delay_16k = d;
   int64_t a = std::llround(t0 * kRate16), b = std::llround(t1 * kRate16);
   b = std::min<int64_t>(b, static_cast<int64_t>(ref.size()));
   const int64_t avail = static_cast<int64_t>(enh.samples.size()) - d;
   if (b > avail) {
     r.notices.push_back(r.set + ": the enhanced stream ends " + format_value(static_cast<double>(b - avail) / kRate16, 3) +
-                        " s before the window (latency " + std::to_string(d) + " samples at 16 kHz); window cut short");
+                        " s before the window (content delay " + std::to_string(d) + " samples at 16 kHz); window cut short");
     b = avail;
   }
   if (b - a < kRate16 / 4)
@@ -308,6 +313,7 @@ nlohmann::json eval_json(const std::vector<SetScore>& rows, const Scene& scene, 
     s["run_dir"] = r.run_dir.string();
     s["latency_samples_48k"] = r.latency_48k;
     s["latency_samples_16k"] = r.latency_16k;
+    s["content_delay_samples_16k"] = r.content_delay_16k;
     s["speech_window_s"] = {r.t0, r.t1};
     if (r.doa) {
       auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };

@@ -54,7 +54,8 @@ struct SetScore {
   std::string set;
   std::filesystem::path run_dir;
   double run_wall_s = 0;  // the offline run (run_and_score_set only)
-  int64_t latency_48k = 0, latency_16k = 0;
+  int64_t latency_48k = 0, latency_16k = 0;  // declared (clock) latency of the audio path
+  int64_t content_delay_16k = 0;              // measured shift of the enhanced content (scoring uses it)
   double t0 = 0, t1 = 0;  // the window used for the speech metrics (may end early)
   std::optional<metrics::DoaErrorResult> doa;  // empty when the run published no /theta
   MetricValues speech;

@@ -98,6 +98,7 @@ TEST_F(EvalCli, TrivialSetOnAShortScene) {
   EXPECT_EQ(a["set"], "EchoAligned");
   EXPECT_EQ(a["latency_samples_48k"].get<int>(), 480);
   EXPECT_EQ(a["latency_samples_16k"].get<int>(), 160);
+  EXPECT_EQ(a["content_delay_samples_16k"].get<int>(), 160);
   // The stream ends with its last whole 1024-sample message, 32 samples short of the window's
   // end once shifted by the latency: the window is cut there (with a notice).
   const auto win = a["speech_window_s"];
@@ -122,10 +123,12 @@ TEST_F(EvalCli, TrivialSetOnAShortScene) {
   EXPECT_NEAR(a["doa"]["mean_abs_deg"].get<double>(), 1.0, 1e-5);
   EXPECT_NEAR(a["doa"]["median_abs_deg"].get<double>(), 1.0, 1e-5);
   EXPECT_DOUBLE_EQ(a["doa"]["within_5deg_share"].get<double>(), 1.0);
-  // The same audio with the latency not declared is scored misaligned: far worse.
+  // The same audio with no latency declared: scoring measures where the content is (within
+  // one block of the declared latency), so it is scored aligned all the same.
   const auto& b = j["sets"][1];
   EXPECT_EQ(b["latency_samples_48k"].get<int>(), 0);
-  EXPECT_LT(b["si_sdr_db"].get<double>(), 0.0);
+  EXPECT_EQ(b["content_delay_samples_16k"].get<int>(), 160);
+  EXPECT_NEAR(b["si_sdr_db"].get<double>(), snr, 0.2);
   // Runs and tables are kept under --out.
   EXPECT_TRUE(fs::exists(dir / "out" / "runs" / "EchoAligned" / "topics" / "jackaudio_filtered.wav"));
   EXPECT_TRUE(fs::exists(dir / "out" / "table.md"));
