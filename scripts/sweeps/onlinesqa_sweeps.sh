@@ -41,6 +41,7 @@ offset16=341
 for f in "$masa" "$demucs_model" "$qe_model"; do
   [ -e "$f" ] || { echo "onlinesqa_sweeps: $f not found" >&2; exit 1; }
 done
+demucs_model="$(realpath "$demucs_model")"; qe_model="$(realpath "$qe_model")"
 command -v ffmpeg >/dev/null || { echo "onlinesqa_sweeps: ffmpeg not found" >&2; exit 1; }
 mkdir -p "$out"
 log() { printf '[onlinesqa_sweeps %s] %s\n' "$(date -u +%H:%M:%S)" "$*" >&2; }
