@@ -150,7 +150,10 @@ print("%d %d %.2f %.2f %.2f %.2f %.2f %.2f %.2f %.3f %.3f %.3f" % (len(q), skipp
 PY
 )
   tw_rows+="$tw $stats $wall"$'\n'
-  if [ -z "$enh_row" ]; then enh_row="$(score "$dir/topics/jackaudio_filtered.wav")"; fi
+  if [ -z "$enh_row" ]; then
+    enh_row="$(score "$dir/topics/jackaudio_filtered.wav")"
+    beam0_row="$(score "$dir/topics/jackaudio.wav")"
+  fi
 done
 rm -f "$out/.ref.f32" "$out/.enh.f32"
 sweep_wall=$(( $(date +%s) - sweep_t0 ))
@@ -194,7 +197,8 @@ enhanced stream advanced by 341 samples (the beamformer's 1024-sample 48 kHz del
 the beam's SI-SDR peaks at that offset). `masa eval` is not used here: it shifts by the summed
 declared latencies, which include demucs' t_i although the recorded stream carries its input's
 stamps (the open alignment problem noted in docs/results/end_to_end.md), so its offset would
-change with t_i.
+change with t_i. demucs enhances each t_i block by one offline pass with no state carried between
+blocks (as the reference runs it), so t_i changes the output.
 
 | t_i (s) | SDR (dB) | paper SDR (dB) | SI-SDR (dB) | STOI | run wall (s) |
 |---|---|---|---|---|---|
@@ -232,7 +236,9 @@ while read -r tw n skipped msisdr sdsisdr sdsisdrs mtrue sdtrue corr rmse mstoi 
     "$(paper_tw "$tw")" "$sdsisdrs" "$mtrue" "$sdtrue" "$corr" "$rmse" "$mstoi" "$sdstoi" "$sdstois" "$wall"
 done <<<"$tw_rows"
 read -r esdr esisdr estoi <<<"$enh_row"
-printf '\nThe intrusive metrics of the enhanced output of these runs (steered at 0°, t_i 0.512 s, whole\n120 s, same scoring as table 1): SDR %s dB, SI-SDR %s dB, STOI %s.\n' "$esdr" "$esisdr" "$estoi"
+read -r b0sdr b0sisdr b0stoi <<<"$beam0_row"
+printf '\nThe intrusive metrics of these runs (steered at 0°, whole 120 s, scored as table 1): enhanced\noutput (t_i 0.512 s) SDR %s dB, SI-SDR %s dB, STOI %s; the beam alone SDR %s dB, SI-SDR %s dB,\nSTOI %s.\n' \
+  "$esdr" "$esisdr" "$estoi" "$b0sdr" "$b0sisdr" "$b0stoi"
 best=$(printf '%s' "$tw_rows" | sort -k5,5 -g | head -1 | cut -d' ' -f1)
 printf 'Smallest raw SI-SDR spread here at t_w = %s s; the paper'"'"'s smallest is at 3.0 s (the value the sets use).\n' "$best"
 log "done in ${sweep_wall} s; runs in $out"
