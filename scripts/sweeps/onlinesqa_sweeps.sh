@@ -194,11 +194,11 @@ cat <<'T1'
 Scored over the whole 120 s: `masa metrics` (BSS-eval v3 SDR with 512-tap filter as mir_eval,
 SI-SDR, STOI) of `topics/jackaudio_filtered.wav` against `refs/target.image.16k.wav`, the
 enhanced stream advanced by 341 samples (the beamformer's 1024-sample 48 kHz delay / 3; checked:
-the beam's SI-SDR peaks at that offset). `masa eval` is not used here: it shifts by the summed
-declared latencies, which include demucs' t_i although the recorded stream carries its input's
-stamps (the open alignment problem noted in docs/results/end_to_end.md), so its offset would
-change with t_i. demucs enhances each t_i block by one offline pass with no state carried between
-blocks (as the reference runs it), so t_i changes the output.
+the beam's SI-SDR peaks at that offset, and demucs stamps its output with its input's clock).
+The offset is the same for every run, so the t_i rows differ by the enhancement only (`masa eval`
+measures each run's delay by cross-correlation instead). demucs enhances each t_i block by one
+offline pass with no state carried between blocks (as the reference runs it), so t_i changes the
+output.
 
 | t_i (s) | SDR (dB) | paper SDR (dB) | SI-SDR (dB) | STOI | run wall (s) |
 |---|---|---|---|---|---|
