@@ -53,6 +53,7 @@ TEST_F(DdsLoopback, ReaderWithoutTypeInformationReceivesThetaAndThetaEst) {
   ASSERT_TRUE(wait_until([&] { return ours.matched_readers(wt) > 0 && ours.matched_readers(wd) > 0; }, 10));
   // Volatile readers can miss what is written right after the match (spec pitfall 5): resend
   // until the first arrives, then count the rest exactly.
+  constexpr float kProbe = -1.0f;  // not one of the data values below
   msg::DOA d;
   d.doas = {15.0f, -120.0f};
   d.confs = {5.0f, 2.0f};
@@ -60,7 +61,7 @@ TEST_F(DdsLoopback, ReaderWithoutTypeInformationReceivesThetaAndThetaEst) {
   d.header.stamp = msg::sample_clock_to_time(48000 * 3);
   ASSERT_TRUE(wait_until(
       [&] {
-        const msg::Float32 probe{1.0f};
+        const msg::Float32 probe{kProbe};
         ours.write(wt, &probe);
         std::lock_guard l(m);
         return !thetas.empty();
@@ -75,14 +76,21 @@ TEST_F(DdsLoopback, ReaderWithoutTypeInformationReceivesThetaAndThetaEst) {
     ours.write(wt, &t);
     ours.write(wd, &d);
   }
+  // Probes still in flight when the list was cleared may arrive late: they are not the data.
+  auto data = [&] {
+    std::vector<float> v;
+    for (float t : thetas)
+      if (t != kProbe) v.push_back(t);
+    return v;
+  };
   ASSERT_TRUE(wait_until(
       [&] {
         std::lock_guard l(m);
-        return thetas.size() >= 5 && doas.size() >= 5;
+        return data().size() >= 5 && doas.size() >= 5;
       },
       10));
   std::lock_guard l(m);
-  EXPECT_EQ(thetas, (std::vector<float>{0.0f, 0.5f, 1.0f, 1.5f, 2.0f}));
+  EXPECT_EQ(data(), (std::vector<float>{0.0f, 0.5f, 1.0f, 1.5f, 2.0f}));
   EXPECT_EQ(doas.back(), d);
   EXPECT_EQ(msg::time_to_sample_clock(doas.back().header.stamp), 48000 * 3);
 }
