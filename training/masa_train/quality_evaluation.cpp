@@ -12,6 +12,7 @@
 #include "masa/metrics/stoi.hpp"
 #include "masa/quality_estimation/qe_small.hpp"
 #include "masa/sim/trajectory.hpp"
+#include "quality_training.hpp"
 
 namespace masa::training {
 
@@ -34,14 +35,7 @@ nlohmann::json score(const std::vector<const QualityWindow*>& ws, const std::vec
     dp.push_back(est[i].si_sdr_db);
     dt.push_back(ws[i]->si_sdr_db);
   }
-  auto mae = [](const std::vector<double>& a, const std::vector<double>& b) {
-    double s = 0;
-    for (size_t i = 0; i < a.size(); ++i) s += std::abs(a[i] - b[i]);
-    return s / static_cast<double>(std::max<size_t>(1, a.size()));
-  };
-  return {{"windows", ws.size()},
-          {"stoi", {{"mae", mae(sp, st)}, {"pearson", pearson(sp, st)}, {"spearman", spearman(sp, st)}}},
-          {"si_sdr", {{"mae_db", mae(dp, dt)}, {"pearson", pearson(dp, dt)}, {"spearman", spearman(dp, dt)}}}};
+  return quality_scores(sp, st, dp, dt);
 }
 
 std::string read_text(const std::filesystem::path& p) {
