@@ -161,14 +161,10 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
   EnhancerTrainingResult r;
   r.best_validation_loss = INFINITY;
   double earlier_s = 0;
-  if (run.has_checkpoint()) {
-    if (!o.resume)
-      throw std::invalid_argument(o.out.string() + " already holds a checkpoint: pass --resume to continue it, "
-                                  "or choose another --out");
-    const auto st = run.read_state();
-    if (st.value("arch", "") != o.arch) throw std::invalid_argument("the checkpoint is of another architecture");
-    torch::load(model, (run.checkpoint_dir() / "model.pt").string());
-    torch::load(optimizer, (run.checkpoint_dir() / "optimizer.pt").string());
+  if (run.resuming(o.resume)) {
+    if (run.read_state().value("arch", "") != o.arch)
+      throw std::invalid_argument("the checkpoint is of another architecture");
+    const auto st = run.load_checkpoint(model, optimizer);
     r.steps = st.at("step");
     earlier_s = st.at("wall_s");
     r.audio_s = st.at("audio_s");
@@ -199,7 +195,6 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
   double running = 0;
   int running_n = 0;
   auto save = [&](const nlohmann::json& val) {
-    const auto dir = run.checkpoint_dir();
     nlohmann::json st = {{"arch", o.arch},
                          {"step", r.steps},
                          {"wall_s", clock.seconds()},
@@ -209,11 +204,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
                          {"best_validation", r.best_validation},
                          {"last_validation", val},
                          {"examples_rendered", pool.rendered()}};
-    run.checkpoint(st, [&](const std::filesystem::path& d) {
-      torch::save(model, (d / "model.pt").string());
-      torch::save(optimizer, (d / "optimizer.pt").string());
-    });
-    (void)dir;
+    run.save_checkpoint(st, model, optimizer);
   };
   auto validate_now = [&] {
     const auto val = run_validation(model, o, validation);

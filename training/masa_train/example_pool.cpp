@@ -7,31 +7,38 @@
 
 namespace masa::training {
 
+void for_each_parallel(size_t count, int threads, const ProviderFactory& providers,
+                       const std::function<void(size_t, const sim::SignalProvider&)>& work) {
+  std::atomic<size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto run = [&] {
+    const sim::SignalProvider provider = providers();
+    for (size_t i = next++; i < count; i = next++) {
+      try {
+        work(i, provider);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next = count;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(run);
+  run();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
 namespace {
 
 std::vector<TrainingExample> render_parallel(const ExampleOptions& examples, const std::vector<uint64_t>& seeds,
                                              int threads, const ProviderFactory& providers) {
   std::vector<TrainingExample> out(seeds.size());
-  std::atomic<size_t> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto work = [&] {
-    const sim::SignalProvider provider = providers();
-    for (size_t i = next++; i < seeds.size(); i = next++) {
-      try {
-        out[i] = make_training_example(examples, seeds[i], provider);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = seeds.size();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  for_each_parallel(seeds.size(), threads, providers, [&](size_t i, const sim::SignalProvider& provider) {
+    out[i] = make_training_example(examples, seeds[i], provider);
+  });
   return out;
 }
 

@@ -51,6 +51,11 @@ class ExamplePool {
   int64_t rendered_ = 0;
 };
 
+// Calls work(i, provider) for every i in [0, count) on `threads` threads, each thread with its own
+// signal provider (they are not thread-safe); the first exception stops the others and is rethrown.
+void for_each_parallel(size_t count, int threads, const ProviderFactory& providers,
+                       const std::function<void(size_t, const sim::SignalProvider&)>& work);
+
 // Renders examples [0, count) of a stream with `threads` threads (validation and evaluation sets).
 std::vector<TrainingExample> render_examples(const ExampleOptions& examples, uint64_t seed, uint64_t stream,
                                              size_t count, int threads, const ProviderFactory& providers);

@@ -1,13 +1,9 @@
 #include "quality_dataset.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <numeric>
 #include <random>
-#include <thread>
 
 #include "enhancer_evaluation.hpp"
 #include "masa/metrics/si_sdr.hpp"
@@ -88,26 +84,9 @@ std::vector<QualityWindow> quality_windows(const QualityDatasetOptions& o, uint6
 std::vector<QualityWindow> quality_dataset(const QualityDatasetOptions& o, uint64_t seed, uint64_t stream,
                                            size_t scenes, int threads, const ProviderFactory& providers) {
   std::vector<std::vector<QualityWindow>> per_scene(scenes);
-  std::atomic<size_t> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto work = [&] {
-    const sim::SignalProvider provider = providers();
-    for (size_t i = next++; i < scenes; i = next++) {
-      try {
-        per_scene[i] = quality_windows(o, derive_seed(seed, stream, i), provider);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = scenes;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  for_each_parallel(scenes, threads, providers, [&](size_t i, const sim::SignalProvider& provider) {
+    per_scene[i] = quality_windows(o, derive_seed(seed, stream, i), provider);
+  });
   std::vector<QualityWindow> out;
   for (auto& s : per_scene)
     for (auto& w : s) out.push_back(std::move(w));

@@ -130,10 +130,7 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
   QualityTrainingResult r;
   r.best_validation_loss = INFINITY;
   double earlier_s = 0;
-  const bool resuming = run.has_checkpoint();
-  if (resuming && !o.resume)
-    throw std::invalid_argument(o.out.string() + " already holds a checkpoint: pass --resume to continue it, "
-                                "or choose another --out");
+  const bool resuming = run.resuming(o.resume);
   WallClock clock0;
   const WindowSet train = make_or_load(o, run, "train", 1, o.train_scenes, o.data, providers);
   QualityDatasetOptions vdata = o.data;
@@ -146,9 +143,7 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
               clock_text(clock0.seconds()).c_str());
 
   if (resuming) {
-    const auto st = run.read_state();
-    torch::load(model, (run.checkpoint_dir() / "model.pt").string());
-    torch::load(optimizer, (run.checkpoint_dir() / "optimizer.pt").string());
+    const auto st = run.load_checkpoint(model, optimizer);
     r.steps = st.at("step");
     earlier_s = st.at("wall_s");
     r.best_validation_loss = st.at("best_validation_loss");
@@ -180,10 +175,7 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
                          {"best_step", r.best_step},
                          {"best_validation", r.best_validation},
                          {"last_validation", v}};
-    run.checkpoint(st, [&](const std::filesystem::path& d) {
-      torch::save(model, (d / "model.pt").string());
-      torch::save(optimizer, (d / "optimizer.pt").string());
-    });
+    run.save_checkpoint(st, model, optimizer);
   };
   auto validate_now = [&] {
     double vl = 0;

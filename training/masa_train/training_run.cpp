@@ -15,6 +15,14 @@ TrainingRun::TrainingRun(std::filesystem::path out) : out_(std::move(out)) {
 
 bool TrainingRun::has_checkpoint() const { return std::filesystem::exists(checkpoint_dir() / "state.json"); }
 
+bool TrainingRun::resuming(bool resume) const {
+  if (!has_checkpoint()) return false;
+  if (!resume)
+    throw std::invalid_argument(out_.string() + " already holds a checkpoint: pass --resume to continue it, "
+                                "or choose another --out");
+  return true;
+}
+
 nlohmann::json TrainingRun::read_state() const {
   std::ifstream in(checkpoint_dir() / "state.json");
   if (!in) throw std::runtime_error((checkpoint_dir() / "state.json").string() + ": cannot read");

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <torch/torch.h>
 
 namespace masa::training {
 
@@ -28,7 +29,25 @@ class TrainingRun {
   const std::filesystem::path& out() const { return out_; }
   std::filesystem::path checkpoint_dir() const { return out_ / "checkpoint"; }
   bool has_checkpoint() const;
+  // Whether to continue the checkpoint in out(): throws std::invalid_argument (naming --resume)
+  // when there is one and `resume` was not asked for, so nothing is overwritten by accident.
+  bool resuming(bool resume) const;
   nlohmann::json read_state() const;
+  // Model and optimiser beside state.json (torch's own format), replaced atomically.
+  template <class Model, class Optimizer>
+  void save_checkpoint(const nlohmann::json& state, Model& model, Optimizer& optimizer) {
+    checkpoint(state, [&](const std::filesystem::path& d) {
+      torch::save(model, (d / "model.pt").string());
+      torch::save(optimizer, (d / "optimizer.pt").string());
+    });
+  }
+  // Loads model and optimiser; returns state.json.
+  template <class Model, class Optimizer>
+  nlohmann::json load_checkpoint(Model& model, Optimizer& optimizer) const {
+    torch::load(model, (checkpoint_dir() / "model.pt").string());
+    torch::load(optimizer, (checkpoint_dir() / "optimizer.pt").string());
+    return read_state();
+  }
   // Writes the files `write(dir)` puts in dir, plus state.json, atomically replacing the old ones.
   template <class WriteFiles>
   void checkpoint(const nlohmann::json& state, WriteFiles write) {
