@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "masa/core/angles.hpp"
 #include "masa/localization/sound_localizer.hpp"
 #include "masa/runtime/registry.hpp"
 
@@ -71,6 +72,11 @@ class SoundLoc : public rt::Agent {
         .range(0.0, 1e6);
     d.param("kalman_measurement_var", &tp.kalman.measurement_var, "Kalman measurement variance on the unit circle (0.005 ~ 4 deg)")
         .range(1e-8, 10.0);
+    d.param("azimuth_offset", &azimuth_offset_deg_,
+            "added to every published azimuth (/theta_est, /masa/tracks): the array's mounting rotation, or the "
+            "θ_est error of the DOA-correction protocol")
+        .unit("deg")
+        .range(-180.0, 180.0);
     d.param("publish_period", &publish_period_s_, "period of /theta_est (at most 5 Hz)").unit("s").range(0.2, 60.0);
     d.param("tracks_period", &tracks_period_s_, "period of /masa/tracks").unit("s").range(0.02, 60.0);
 
@@ -135,7 +141,7 @@ class SoundLoc : public rt::Agent {
     m.header = now.header();
     for (const auto& s : loc_.tracker().slots()) {
       if (s.state != localization::TrackSlot::State::Active) continue;
-      if (!m.doas.push_back(static_cast<float>(s.azimuth_deg()))) break;
+      if (!m.doas.push_back(static_cast<float>(published_azimuth(s)))) break;
       m.confs.push_back(static_cast<float>(s.size));
     }
     m.size = static_cast<uint16_t>(m.doas.size());
@@ -149,7 +155,7 @@ class SoundLoc : public rt::Agent {
       if (s.state != localization::TrackSlot::State::Active) continue;
       msg::Track t;
       t.id = s.id;
-      t.azimuth = static_cast<float>(s.azimuth_deg());
+      t.azimuth = static_cast<float>(published_azimuth(s));
       t.confidence = static_cast<float>(s.size);
       t.age = static_cast<float>(std::max(0.0, now.seconds() - s.born_s));
       if (!m.tracks.push_back(t)) break;
@@ -157,8 +163,11 @@ class SoundLoc : public rt::Agent {
     tracks_pub_->publish(m);
   }
 
+  double published_azimuth(const localization::TrackSlot& s) const { return wrap180(s.azimuth_deg() + azimuth_offset_deg_); }
+
   localization::SoundLocParams p_;
   localization::SoundLocalizer loc_;
+  double azimuth_offset_deg_ = 0.0;
   double publish_period_s_ = 0.2;
   double tracks_period_s_ = 0.1;
   std::vector<const float*> channel_ptrs_;

@@ -190,3 +190,44 @@ TEST(SoundLocAgent, ConfigureRejectsAnEmptyBand) {
   const std::string e = configure_error(g);
   EXPECT_NE(e.find("freq_max"), std::string::npos) << e;
 }
+
+TEST(SoundLocAgent, AzimuthOffsetTurnsEveryPublishedDirection) {
+  // A source at 170° with a +25° offset is published at -165° (wrapped), on both topics.
+  auto x = test::point_source(test::aira3(), test::bursty_noise(3.0, 0.4, 0.1, 0.05, 4), 170.0, 1.2);
+  test::add_sensor_noise(x, 0.0005, 9);
+  auto run = [&](const std::string& params) {
+    Graph g = build_graph(parse_set(test::soundloc_set("aira3", params), "t.yaml"), options(3));
+    test::SoundLocRun rec;
+    OfflineExecutor exec(g);
+    exec.set_observer(&rec);
+    exec.start({});
+    exec.run(x);
+    exec.stop();
+    return rec;
+  };
+  const auto plain = run("{}");
+  const auto turned = run("{azimuth_offset: 25.0}");
+  ASSERT_FALSE(plain.theta.empty());
+  ASSERT_EQ(turned.theta.size(), plain.theta.size());
+  for (size_t i = 0; i < plain.theta.size(); ++i) {
+    ASSERT_EQ(turned.theta[i].second.size, plain.theta[i].second.size);
+    for (size_t k = 0; k < plain.theta[i].second.doas.size(); ++k) {
+      const double expected = wrap180(plain.theta[i].second.doas[k] + 25.0);
+      EXPECT_NEAR(turned.theta[i].second.doas[k], expected, 1e-4);
+      EXPECT_GT(turned.theta[i].second.doas[k], -180.0f);
+      EXPECT_LE(turned.theta[i].second.doas[k], 180.0f);
+    }
+  }
+  EXPECT_LT(angular_distance(turned.theta.back().second.doas[0], -165.0), 1.5);
+  ASSERT_FALSE(turned.tracks.back().tracks.tracks.empty());
+  EXPECT_LT(angular_distance(turned.tracks.back().tracks.tracks[0].azimuth, -165.0), 1.5);
+  // Out of range is a configuration error naming the parameter.
+  std::string error;
+  try {
+    Graph g = build_graph(parse_set(test::soundloc_set("aira3", "{azimuth_offset: 270.0}"), "t.yaml"), options(3));
+    error = configure_error(g);
+  } catch (const ConfigError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("azimuth_offset"), std::string::npos) << error;
+}
