@@ -16,3 +16,11 @@ masa_test(test_masa_demo
   LABELS integration
   TIMEOUT 600)
 target_include_directories(test_masa_demo PRIVATE "${MASA_SOURCE_DIR}/tests/metrics")
+# `masa doa-protocol`: scoring, grid, refusals, and a short protocol on a 24-s paper scene
+# (random-weight models; about 20 s on the 2-core VM).
+masa_test(test_doa_protocol
+  SOURCES test_doa_protocol.cpp demo_test_support.cpp
+  DEPS ${MASA_DEMO_TEST_DEPS}
+  LABELS integration
+  TIMEOUT 600)
+target_include_directories(test_doa_protocol PRIVATE "${MASA_SOURCE_DIR}/tests/metrics")
