@@ -10,6 +10,7 @@
 #include "command_registry.hpp"
 #include "live_host.hpp"
 #include "masa/dds/live_transport.hpp"
+#include "stats_publisher.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/registry.hpp"
@@ -164,6 +165,7 @@ std::function<int()> add_agent(CLI::App& app) {
     hopt.json = r->json;
     hopt.status_interval_s = r->status_interval;
     hopt.transport_stats = [&dds] { return dds->dds().statistics(); };
+    hopt.publish_stats = masa::cli::stats_publisher(dds->dds());
     const int rc = masa::cli::run_live(exec, ctx, hopt);
     const auto tstats = dds->dds().statistics();
     for (const auto& rd : tstats["readers"]) {

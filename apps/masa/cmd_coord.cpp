@@ -109,13 +109,24 @@ class Coordinator {
  public:
   Coordinator(CoordRequest r, rt::SetConfig set) : r_(std::move(r)), set_(std::move(set)) {}
 
-  int run() {
+  // The signals run() reads from its signalfd. Blocked before any thread exists (the
+  // dashboard's), or a thread without the mask would take SIGTERM's default action.
+  static sigset_t handled_signals() {
     sigset_t mask;
     sigemptyset(&mask);
     sigaddset(&mask, SIGINT);
     sigaddset(&mask, SIGTERM);
     sigaddset(&mask, SIGCHLD);
+    return mask;
+  }
+  static void block_handled_signals() {
+    const sigset_t mask = handled_signals();
     pthread_sigmask(SIG_BLOCK, &mask, nullptr);
+  }
+
+  int run() {
+    block_handled_signals();
+    const sigset_t mask = handled_signals();
     sigfd_ = signalfd(-1, &mask, SFD_CLOEXEC | SFD_NONBLOCK);
     open_control();
     if (!r_.no_jack) jack_ = masa::live::open_jack_client("masa_coord");
@@ -431,6 +442,7 @@ std::function<int()> add_coord(CLI::App& app) {
     (void)rt::build_graph(set, gopt);
     if (set.source.empty() || !fs::exists(set.source)) throw rt::ConfigError("set " + set.name + ": the coordinator needs a set file");
     set.source = fs::absolute(set.source);
+    Coordinator::block_handled_signals();
     Coordinator c(*r, std::move(set));
     std::unique_ptr<masa::cli::LiveDashboard> dash;
     if (*dashboard) {

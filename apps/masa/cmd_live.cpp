@@ -6,6 +6,7 @@
 #include "command_registry.hpp"
 #include "live_host.hpp"
 #include "masa/dds/live_transport.hpp"
+#include "stats_publisher.hpp"
 #include "masa/live/jack_session.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/graph.hpp"
@@ -64,7 +65,10 @@ std::function<int()> add_live(CLI::App& app) {
     hopt.duration_s = r->duration;
     hopt.json = r->json;
     hopt.status_interval_s = r->status_interval;
-    if (dds) hopt.transport_stats = [&dds] { return dds->dds().statistics(); };
+    if (dds) {
+      hopt.transport_stats = [&dds] { return dds->dds().statistics(); };
+      hopt.publish_stats = masa::cli::stats_publisher(dds->dds());
+    }
     if (!r->capture.empty() && !r->no_jack) {
       jack_client_t* probe = masa::live::open_jack_client(r->client + "_probe");
       hopt.connect_inputs = masa::live::jack_find_ports(probe, r->capture == "physical" ? "" : r->capture,

@@ -30,6 +30,17 @@ std::optional<json> dashboard_event(const std::string& topic, double t, const js
   if (topic == "/theta") return json{{"type", "theta"}, {"t", t}, {"value", msg["data"]}};
   if (topic == "/STOI" || topic == "/SDR") return json{{"type", "quality"}, {"t", t}, {"metric", topic.substr(1)}, {"value", msg["data"]}};
   if (topic == "/doafrequencies") return json{{"type", "frequencies"}, {"t", t}, {"hz", msg["w"]}};
+  if (topic == "/masa/stats") {  // one live process (masa_msgs/ProcessStats)
+    json agents = json::array();
+    for (const auto& a : msg.value("agents", json::array()))
+      agents.push_back({{"name", a["name"]},
+                        {"calls", a["process_calls"]},
+                        {"mean_us", a["process_ms_mean"].get<double>() * 1e3},
+                        {"max_us", a["process_ms_max"].get<double>() * 1e3},
+                        {"dropped", a["dropped_periods"].get<uint64_t>() + a["messages_dropped"].get<uint64_t>()},
+                        {"xruns", msg["xruns"]}});
+    return json{{"type", "stats"}, {"t", t}, {"process", msg["process"]}, {"agents", agents}};
+  }
   if (topic == "/masa/sound_class") {
     json e{{"type", "sound_class"}, {"t", t}};
     for (const char* k : {"name", "class_name", "label"})
@@ -165,6 +176,7 @@ LiveDashboard::LiveDashboard(const std::string& host, int port)
   readers_->listen<msg::Float32>(hub_, "/STOI");
   readers_->listen<msg::Float32>(hub_, "/SDR");
   readers_->listen<msg::Frequencies>(hub_, "/doafrequencies");
+  readers_->listen<msg::ProcessStats>(hub_, "/masa/stats");
   hub_.push({{"type", "meta"}, {"t", 0.0}, {"set", "live (DDS domain " + std::to_string(readers_->dds.domain()) + ")"}});
 }
 

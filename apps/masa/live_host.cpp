@@ -66,7 +66,7 @@ int run_live(live::LiveExecutor& exec, const rt::ConfigureContext& ctx, const Li
   spdlog::info("{}: running (JACK client {}); Ctrl-C stops", o.name, exec.client_name());
   double left = o.duration_s > 0 ? o.duration_s : 1e300;
   const double slice = 0.1;
-  double since_status = 0;
+  double since_status = 0, since_stats = 0;
   int sig = 0;
   while (left > 0 && !exec.jack_shut_down()) {
     const double step = std::min(slice, left);
@@ -74,6 +74,11 @@ int run_live(live::LiveExecutor& exec, const rt::ConfigureContext& ctx, const Li
     if (sig != 0) break;
     left -= step;
     since_status += step;
+    since_stats += step;
+    if (o.publish_stats && since_stats >= o.stats_interval_s - 1e-9) {
+      since_stats = 0;
+      o.publish_stats(exec.statistics());
+    }
     if (o.status_interval_s > 0 && since_status >= o.status_interval_s) {
       since_status = 0;
       spdlog::info("{}: {}", o.name, summary_line(exec.statistics()));

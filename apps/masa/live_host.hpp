@@ -22,6 +22,9 @@ struct LiveHostOptions {
   bool json = false;                   // statistics as JSON on stdout at the end
   double status_interval_s = 0;        // > 0: a status line on stderr this often
   std::function<nlohmann::json()> transport_stats;  // merged into the statistics as "transport"
+  // Called with the statistics every stats_interval_s while running (/masa/stats over DDS).
+  std::function<void(const nlohmann::json&)> publish_stats;
+  double stats_interval_s = 1.0;
 };
 
 // Blocks SIGINT/SIGTERM in this thread so every thread started later inherits the mask; the

@@ -25,5 +25,6 @@ template const TopicType& topic_type_of<msg::Tracks>();
 template const TopicType& topic_type_of<msg::Levels>();
 template const TopicType& topic_type_of<msg::SoundClass>();
 template const TopicType& topic_type_of<msg::Quality>();
+template const TopicType& topic_type_of<msg::ProcessStats>();
 
 }  // namespace masa::rt

@@ -61,3 +61,47 @@ TEST(DashboardLive, ShowsThetaPublishedOverDds) {
   EXPECT_NE(stream.find("\"value\":12.5"), std::string::npos);
   EXPECT_NE(stream.find("live (DDS domain"), std::string::npos);
 }
+
+// A live process publishes its statistics on /masa/stats once a second; the dashboard shows
+// them per process (the agents' timing table), with the process's JACK periods and xruns.
+TEST(DashboardLive, ShowsTheStatisticsOfALiveProcess) {
+  masa::testing::use_loopback_dds();
+  const std::string tag = std::to_string(::getpid());
+  const fs::path log = fs::temp_directory_path() / ("masa_dash_stats_" + tag + ".log");
+  const fs::path agent_log = fs::temp_directory_path() / ("masa_dash_stats_agent_" + tag + ".log");
+  ASSERT_EQ(std::system((std::string(MASA_BINARY) + " dashboard --port 0 --exit-after 40 > " + log.string() + " 2>&1 &").c_str()), 0);
+  std::string url;
+  for (int i = 0; i < 200 && url.empty(); ++i) {
+    std::ifstream in(log);
+    std::stringstream s;
+    s << in.rdbuf();
+    std::smatch m;
+    const std::string text = s.str();
+    if (std::regex_search(text, m, std::regex("dashboard: http://127\\.0\\.0\\.1:([0-9]+)/"))) url = m[1];
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_FALSE(url.empty()) << "dashboard did not start";
+  const std::string client = "stats_probe_" + tag;
+  ASSERT_EQ(std::system((std::string(MASA_BINARY) + " agent doaoptimizer_dummy --no-jack --duration 30 --client " + client +
+                         " > " + agent_log.string() + " 2>&1 &")
+                            .c_str()),
+            0);
+  httplib::Client cli("127.0.0.1", std::stoi(url));
+  cli.set_read_timeout(20, 0);
+  std::string stream;
+  int seen = 0;
+  const std::string needle = "\"process\":\"" + client + "\"";
+  cli.Get("/events", [&](const char* data, size_t n) {
+    stream.append(data, n);
+    seen = 0;
+    for (size_t at = stream.find(needle); at != std::string::npos; at = stream.find(needle, at + 1)) ++seen;
+    return seen < 2;
+  });
+  std::system(("pkill -f 'masa dashboard --port 0 --exit-after 40' 2>/dev/null; pkill -f 'client " + client + "' 2>/dev/null").c_str());
+  EXPECT_GE(seen, 2) << stream.substr(0, 600);
+  // The event names the agent and carries its timing and the process's xruns.
+  EXPECT_NE(stream.find("\"name\":\"doaoptimizer_dummy\""), std::string::npos) << stream.substr(0, 600);
+  EXPECT_NE(stream.find("\"xruns\":0"), std::string::npos) << stream.substr(0, 600);
+  EXPECT_NE(stream.find("\"mean_us\":"), std::string::npos) << stream.substr(0, 600);
+  std::system(("rm -f " + log.string() + " " + agent_log.string()).c_str());
+}

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "masa/dds/ros_names.hpp"
@@ -48,7 +49,7 @@ TEST(RosNames, DomainIdFromTheEnvironment) {
 TEST(TypeSupport, EveryMessageTypeIsMappedUnderItsRosName) {
   for (const char* t : {msg::Float32::kRosType, msg::DOA::kRosType, msg::Frequencies::kRosType, msg::JackAudio::kRosType,
                         msg::Tracks::kRosType, msg::Levels::kRosType, msg::SoundClass::kRosType,
-                        msg::Quality::kRosType}) {
+                        msg::Quality::kRosType, msg::ProcessStats::kRosType}) {
     const auto* ts = dds::find_type_support(t);
     ASSERT_NE(ts, nullptr) << t;
     EXPECT_EQ(std::string(ts->descriptor->m_typename), dds::dds_type_name(t));
@@ -115,6 +116,30 @@ TEST(TypeSupport, RoundTripsKeepEveryField) {
   EXPECT_EQ(why, nullptr);
   q.si_sdr = std::nanf("");
   round_trip(q, &why);
+  ASSERT_NE(why, nullptr);
+  EXPECT_STREQ(why, "a float is NaN or infinite");
+
+  msg::ProcessStats ps;
+  ps.process.assign({"masa-soundloc", 13});
+  ps.periods = 123456789012ull;
+  ps.xruns = 3;
+  for (const char* n : {"soundloc", "beamformphase"}) {
+    msg::AgentTiming a;
+    a.name.assign({n, std::strlen(n)});
+    a.process_calls = 1000;
+    a.process_ms_mean = 0.05f;
+    a.process_ms_max = 1.25f;
+    a.dropped_periods = 2;
+    a.messages_dropped = 4;
+    a.output_underruns = 5;
+    ps.agents.push_back(a);
+  }
+  ps.header.stamp = {3, 1000};
+  why = nullptr;
+  EXPECT_EQ(round_trip(ps, &why), ps);
+  EXPECT_EQ(why, nullptr);
+  ps.agents[1].process_ms_max = std::nanf("");
+  round_trip(ps, &why);
   ASSERT_NE(why, nullptr);
   EXPECT_STREQ(why, "a float is NaN or infinite");
 }

@@ -11,6 +11,8 @@
 #include <regex>
 #include <set>
 
+#include <httplib.h>
+
 #include "live_test_support.hpp"
 
 using masa::testing::Child;
@@ -133,6 +135,35 @@ TEST_F(Coord, KilledCoordinatorLeavesNoOrphan) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (pid_t p : pids) EXPECT_FALSE(alive(p)) << "orphan pid " << p;
+}
+
+// --dashboard: the coordinator's page shows the agents' topics and, per agent process, the
+// statistics each publishes on /masa/stats (timing, xruns).
+TEST(CoordDashboard, ShowsTheAgentsTopicsAndEachProcessesStatistics) {
+  masa::testing::use_loopback_dds();
+  const std::string control = ::testing::TempDir() + "/coord-dash-" + std::to_string(getpid()) + ".fifo";
+  Child coord({kHost, "coord", std::string(MASA_SOURCE_DIR) + "/tests/live/sets/Messages.yaml", "--no-jack", "--dashboard",
+               "--dashboard-port", "0", "--control", control});
+  std::string line;
+  const auto m = wait_line(coord, "\\[coord\\] dashboard: http://127\\.0\\.0\\.1:([0-9]+)/", 30, line);
+  ASSERT_FALSE(m.empty()) << coord.read_rest(1);
+  const int port = std::stoi(m[1].str());
+  ASSERT_FALSE(wait_line(coord, "\\[coord\\] all agents ready", 30, line).empty()) << coord.read_rest(1);
+  httplib::Client cli("127.0.0.1", port);
+  cli.set_read_timeout(20, 0);
+  std::string stream;
+  auto has = [&](const std::string& s) { return stream.find(s) != std::string::npos; };
+  cli.Get("/events", [&](const char* data, size_t n) {
+    stream.append(data, n);
+    return !(has("\"process\":\"test_doa_source\"") && has("\"process\":\"test_doa_sink\"") && has("\"type\":\"theta_est\""));
+  });
+  coord.signal(SIGTERM);
+  EXPECT_EQ(coord.wait(15), 0) << coord.read_rest(1);
+  EXPECT_TRUE(has("\"type\":\"theta_est\"")) << stream.substr(0, 800);
+  EXPECT_TRUE(has("\"process\":\"test_doa_source\"")) << stream.substr(0, 800);
+  EXPECT_TRUE(has("\"process\":\"test_doa_sink\"")) << stream.substr(0, 800);
+  EXPECT_TRUE(has("\"name\":\"test_doa_sink\"")) << stream.substr(0, 800);
+  EXPECT_TRUE(has("\"xruns\":0")) << stream.substr(0, 800);
 }
 
 TEST(CoordCli, BadInput) {

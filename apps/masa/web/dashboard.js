@@ -20,6 +20,7 @@ function makeChart(el, label, series, yRange) {
 const thetaData = { t: [], theta: [], ref: [] };
 const thetaChart = makeChart(document.getElementById("theta"), "azimuth (°)",
   [{ label: "θ_corr", stroke: "#1f77b4", width: 2 }, { label: "reference", stroke: "#000", dash: [6, 4] }]);
+const statsByProcess = new Map();  // process name -> its agents' rows
 const qualData = { t: [], STOI: [], SDR: [] };
 const qualChart = makeChart(document.getElementById("quality"), "Q",
   [{ label: "STOI", stroke: "#2ca02c", width: 2 }, { label: "SDR (dB)", stroke: "#ff7f0e", width: 2 }]);
@@ -96,9 +97,11 @@ function onEvent(e) {
         e.hz.length ? "masked: " + e.hz.map((f) => f.toFixed(0)).join(", ") + " Hz" : "no masked frequencies";
       break;
     case "stats": {
+      // Live: one event per process (/masa/stats), kept side by side; a replay sends one for all.
+      statsByProcess.set(e.process ?? "", e.agents);
       const body = document.querySelector("#agents tbody");
       body.innerHTML = "";
-      for (const a of e.agents) {
+      for (const a of [...statsByProcess.values()].flat()) {
         const row = document.createElement("tr");
         for (const v of [a.name, a.calls, a.mean_us.toFixed(1), a.max_us.toFixed(1), a.dropped, a.xruns ?? 0]) {
           const td = document.createElement("td"); td.textContent = v; row.appendChild(td);

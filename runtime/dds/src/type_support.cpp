@@ -10,6 +10,7 @@
 #include "Frequencies.h"
 #include "JackAudio.h"
 #include "Levels.h"
+#include "ProcessStats.h"
 #include "Quality.h"
 #include "SoundClass.h"
 #include "Tracks.h"
@@ -247,9 +248,72 @@ const char* quality_from_c(const void* sp, void* mp) {
   return header_from_c(s.header, m.header);
 }
 
+// ---- masa_msgs/ProcessStats
+struct ProcessStatsWire {
+  masa_msgs_msg_dds__ProcessStats_ c;
+  masa_msgs_msg_dds__AgentTiming_ items[msg::kMaxStatsAgents];
+  FrameScratch names[msg::kMaxStatsAgents];
+  FrameScratch process;
+  FrameScratch frame;
+};
+template <size_t N>
+char* text_to_c(const FixedVector<char, N>& v, FrameScratch& s) {
+  static_assert(N < sizeof s.text);
+  std::copy_n(v.data(), v.size(), s.text);
+  s.text[v.size()] = '\0';
+  return s.text;
+}
+template <size_t N>
+const char* text_from_c(const char* c, FixedVector<char, N>& v, const char* too_long) {
+  const char* t = c ? c : "";
+  const size_t n = std::strlen(t);
+  if (n > N) return too_long;
+  v.assign({t, n});
+  return nullptr;
+}
+void processstats_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::ProcessStats*>(mp);
+  auto& x = *static_cast<ProcessStatsWire*>(w);
+  x.c.process = text_to_c(m.process, x.process);
+  x.c.periods = m.periods;
+  x.c.xruns = m.xruns;
+  for (size_t i = 0; i < m.agents.size(); ++i) {
+    const auto& a = m.agents[i];
+    x.items[i] = {text_to_c(a.name, x.names[i]), a.process_calls,    a.process_ms_mean, a.process_ms_max,
+                  a.dropped_periods,             a.messages_dropped, a.output_underruns};
+  }
+  x.c.agents._maximum = x.c.agents._length = static_cast<uint32_t>(m.agents.size());
+  x.c.agents._buffer = x.items;
+  x.c.agents._release = false;
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* processstats_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const masa_msgs_msg_dds__ProcessStats_*>(sp);
+  auto& m = *static_cast<msg::ProcessStats*>(mp);
+  if (auto e = text_from_c(s.process, m.process, "process is longer than 32 characters")) return e;
+  m.periods = s.periods;
+  m.xruns = s.xruns;
+  if (s.agents._length > msg::kMaxStatsAgents) return "more agents than the message holds (16)";
+  m.agents.clear();
+  for (uint32_t i = 0; i < s.agents._length; ++i) {
+    const auto& a = s.agents._buffer[i];
+    if (!std::isfinite(a.process_ms_mean) || !std::isfinite(a.process_ms_max)) return "a float is NaN or infinite";
+    msg::AgentTiming t;
+    if (auto e = text_from_c(a.name, t.name, "an agent name is longer than 32 characters")) return e;
+    t.process_calls = a.process_calls;
+    t.process_ms_mean = a.process_ms_mean;
+    t.process_ms_max = a.process_ms_max;
+    t.dropped_periods = a.dropped_periods;
+    t.messages_dropped = a.messages_dropped;
+    t.output_underruns = a.output_underruns;
+    m.agents.push_back(t);
+  }
+  return header_from_c(s.header, m.header);
+}
+
 // The C sample must sit at the start of its wire struct: the transport hands `wire` to dds_write.
 static_assert(offsetof(DoaWire, c) == 0 && offsetof(JackAudioWire, c) == 0 && offsetof(TracksWire, c) == 0 &&
-              offsetof(QualityWire, c) == 0);
+              offsetof(QualityWire, c) == 0 && offsetof(ProcessStatsWire, c) == 0);
 
 constexpr int kDepth = 10;       // ROS 2 default
 constexpr int kAudioDepth = 100; // DESIGN §4: audio keeps more
@@ -270,6 +334,8 @@ const TypeSupport kTypes[] = {
      soundclass_to_c, soundclass_from_c},
     {msg::Quality::kRosType, &masa_msgs_msg_dds__Quality__desc, sizeof(msg::Quality), sizeof(QualityWire), kDepth, quality_to_c,
      quality_from_c},
+    {msg::ProcessStats::kRosType, &masa_msgs_msg_dds__ProcessStats__desc, sizeof(msg::ProcessStats), sizeof(ProcessStatsWire),
+     kDepth, processstats_to_c, processstats_from_c},
 };
 
 }  // namespace

@@ -180,4 +180,47 @@ template <class V> void visit_fields(Quality& m, V&& v) {
   v("header", m.header);
 }
 
+inline constexpr size_t kMaxStatsAgents = 16;
+
+// masa_msgs/AgentTiming: one agent's share of a live process's statistics.
+struct AgentTiming {
+  FixedVector<char, 32> name;
+  uint64_t process_calls = 0;      // blocks processed
+  float process_ms_mean = 0.0f;    // mean wall time of process(), ms
+  float process_ms_max = 0.0f;     // longest process(), ms
+  uint64_t dropped_periods = 0;    // input periods lost because the agent fell behind
+  uint64_t messages_dropped = 0;   // inbox overflows
+  uint64_t output_underruns = 0;   // JACK output periods with no audio ready
+  friend bool operator==(const AgentTiming&, const AgentTiming&) = default;
+};
+template <class V> void visit_fields(AgentTiming& m, V&& v) {
+  v("name", m.name);
+  v("process_calls", m.process_calls);
+  v("process_ms_mean", m.process_ms_mean);
+  v("process_ms_max", m.process_ms_max);
+  v("dropped_periods", m.dropped_periods);
+  v("messages_dropped", m.messages_dropped);
+  v("output_underruns", m.output_underruns);
+}
+
+// masa_msgs/ProcessStats (/masa/stats): what a live process (`masa live`, `masa agent`)
+// reports about itself once a second: JACK periods and xruns, and per agent its timing and losses.
+// Stamp = the process's sample clock; counts are totals since the start.
+struct ProcessStats {
+  static constexpr const char* kRosType = "masa_msgs/msg/ProcessStats";
+  FixedVector<char, 32> process;   // the JACK client name (unique per process)
+  uint64_t periods = 0;            // JACK periods seen
+  uint64_t xruns = 0;              // JACK xruns reported to this client
+  FixedVector<AgentTiming, kMaxStatsAgents> agents;
+  Header header;
+  friend bool operator==(const ProcessStats&, const ProcessStats&) = default;
+};
+template <class V> void visit_fields(ProcessStats& m, V&& v) {
+  v("process", m.process);
+  v("periods", m.periods);
+  v("xruns", m.xruns);
+  v("agents", m.agents);
+  v("header", m.header);
+}
+
 }  // namespace masa::msg
