@@ -353,7 +353,8 @@ std::string protocol_markdown(const nlohmann::json& j) {
     for (size_t k = 0; k < j["errors"].size(); ++k) s << "---|";
     s << "---|\n";
     for (const auto& c : rows) {
-      s << "| " << c["th"].get<double>() << " | " << c["eta"].get<double>() << " |";
+      std::snprintf(buf, sizeof buf, "| %.1f | %.2f |", c["th"].get<double>(), c["eta"].get<double>());
+      s << buf;
       for (const auto& pe : c["per_error"]) {
         if (pe["mean_rms"].is_null())
           std::snprintf(buf, sizeof buf, " %d (–) |", pe["good"].get<int>());

@@ -137,7 +137,7 @@ TEST(DoaProtocol, ShortProtocolScoresEveryRunAndWorkersMatchTheSequentialRun) {
     }
   }
   EXPECT_NE(seq.out.find("Quality stoi"), std::string::npos) << seq.out;
-  EXPECT_NE(seq.out.find("| 1.5 | 0.3 |"), std::string::npos) << seq.out;
+  EXPECT_NE(seq.out.find("| 1.5 | 0.30 |"), std::string::npos) << seq.out;
 
   // The error reaches the agent it is aimed at: a 20° start (soundloc's θ_est is taken only
   // within 15° of θ_corr) and a 20°-biased soundloc both leave θ_corr far from the truth when the
