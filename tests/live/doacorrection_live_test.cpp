@@ -4,7 +4,9 @@
 //     within 3° of the offline run's, no xruns, no dropped periods;
 //   * one process per agent (`masa coord`): the same; soundloc killed mid-run is restarted by the
 //     coordinator and /theta_est flows again within 3 s.
-// θ_corr is read over DDS (/theta) by this test, as a ROS 2 node would.
+// θ_corr is read over DDS (/theta) by this test, as a ROS 2 node would. The tests also print the
+// figures of docs/results/live.md: the delivery delay of /jackaudio_filtered (beyond the set's
+// declared algorithmic latency) and the CPU share of every process.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,10 +14,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <regex>
 #include <sstream>
 #include <thread>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -53,12 +58,38 @@ double tail_mean(const std::vector<std::pair<double, double>>& v, double seconds
   return sum / n;
 }
 
-// /theta and /theta_est as this process receives them over DDS, stamped with arrival time.
+// CPU time of a process over its life so far, as a share of one core (/proc/PID/stat).
+double cpu_share(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close_paren = stat.rfind(')');
+  if (close_paren == std::string::npos) return NAN;
+  std::istringstream f(stat.substr(close_paren + 2));
+  std::vector<std::string> fields{std::istream_iterator<std::string>(f), std::istream_iterator<std::string>()};
+  // Fields after the name, from "state" (field 3): utime 14, stime 15, starttime 22.
+  const double ticks = static_cast<double>(::sysconf(_SC_CLK_TCK));
+  const double cpu = (std::stod(fields[14 - 3]) + std::stod(fields[15 - 3])) / ticks;
+  const double start = std::stod(fields[22 - 3]) / ticks;
+  std::ifstream up("/proc/uptime");
+  double uptime = 0;
+  up >> uptime;
+  return cpu / std::max(1e-3, uptime - start);
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+// /theta and /theta_est as this process receives them over DDS, stamped with arrival time; the
+// enhanced audio's and the statistics' header stamps (the sender's input sample clock).
 struct DdsListener {
   masa::dds::DdsTransport dds;
   std::mutex mutex;
   std::vector<std::pair<double, double>> theta;
   std::vector<double> theta_est_times;
+  std::vector<std::pair<double, double>> audio_stamps, tracks_stamps;  // (arrival, stamp seconds)
   Clock::time_point t0 = Clock::now();
   DdsListener() {
     dds.add_reader("/theta", masa::msg::Float32::kRosType, [this](const void* m) {
@@ -69,10 +100,32 @@ struct DdsListener {
       std::lock_guard<std::mutex> lock(mutex);
       theta_est_times.push_back(now());
     });
+    dds.add_reader("/jackaudio_filtered", masa::msg::JackAudio::kRosType, [this](const void* m) {
+      std::lock_guard<std::mutex> lock(mutex);
+      audio_stamps.emplace_back(now(), stamp_seconds(static_cast<const masa::msg::JackAudio*>(m)->header));
+    });
+    dds.add_reader("/masa/tracks", masa::msg::Tracks::kRosType, [this](const void* m) {
+      std::lock_guard<std::mutex> lock(mutex);
+      tracks_stamps.emplace_back(now(), stamp_seconds(static_cast<const masa::msg::Tracks*>(m)->header));
+    });
     dds.start();
   }
   ~DdsListener() { dds.stop(); }
   double now() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  static double stamp_seconds(const masa::msg::Header& h) { return h.stamp.sec + h.stamp.nanosec * 1e-9; }
+  // Delivery delay of the enhanced audio: arrival minus the wall time of the period it was
+  // published in (its stamp: that period's first sample on the JACK frame clock). The clock's
+  // zero is placed at the earliest (arrival − stamp) of soundloc's /masa/tracks, published by a
+  // timer at the start of a period, so the figure is the delay beyond the quickest message.
+  std::vector<double> audio_delays() {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::vector<double> d;
+    if (tracks_stamps.empty()) return d;
+    double zero = 1e300;
+    for (const auto& [arrival, stamp] : tracks_stamps) zero = std::min(zero, arrival - stamp);
+    for (const auto& [arrival, stamp] : audio_stamps) d.push_back(arrival - (zero + stamp));
+    return d;
+  }
   std::vector<std::pair<double, double>> theta_copy() {
     std::lock_guard<std::mutex> lock(mutex);
     return theta;
@@ -131,6 +184,8 @@ TEST_F(DoaCorrectionLive, OneProcessMatchesTheOfflineRunWithoutXruns) {
   Child play({kMasa, "play", (dir_ / "scene" / "mixture.wav").string(), "--connect", "^masa_live:input_"});
   ASSERT_EQ(play.wait(60), 0) << play.read_rest(1);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const double cpu = cpu_share(live.pid());
+  const auto delays = listen.audio_delays();
   live.signal(SIGINT);
   ASSERT_EQ(live.wait(20), 0) << live.read_rest(1);
   const std::string out = live.read_rest(1);
@@ -147,6 +202,10 @@ TEST_F(DoaCorrectionLive, OneProcessMatchesTheOfflineRunWithoutXruns) {
   std::printf("DOACorrection: offline θ_corr %.2f°, live %.2f° (last 5 s; %zu / %zu messages)\n", off, on, offline_.size(),
               theta.size());
   EXPECT_LT(masa::angular_distance(on, off), 3.0);
+  ASSERT_FALSE(delays.empty());
+  std::printf("one process: CPU %.1f %% of one core; /jackaudio_filtered delivery delay median %.1f ms, 95th percentile %.1f ms "
+              "(%zu messages)\n",
+              100 * cpu, 1e3 * percentile(delays, 0.5), 1e3 * percentile(delays, 0.95), delays.size());
 }
 
 TEST_F(DoaCorrectionLive, OneProcessPerAgentMatchesAndRecoversFromAKilledSoundloc) {
@@ -161,12 +220,16 @@ TEST_F(DoaCorrectionLive, OneProcessPerAgentMatchesAndRecoversFromAKilledSoundlo
   Child coord({kMasa, "coord", "DOACorrection", "--capture", "^masa_play:", "--control", control});
   std::string line;
   pid_t soundloc = -1;
-  const std::regex ready_re("\\[coord\\] soundloc ready \\(pid ([0-9]+)");
+  std::vector<std::pair<std::string, pid_t>> agents;
+  const std::regex ready_re("\\[coord\\] ([a-z_]+) ready \\(pid ([0-9]+)");
   const auto ready_deadline = Clock::now() + std::chrono::seconds(90);
   bool all_ready = false;
   while (!all_ready && Clock::now() < ready_deadline && coord.read_line(line, 5)) {
     std::smatch m;
-    if (std::regex_search(line, m, ready_re)) soundloc = static_cast<pid_t>(std::stol(m[1].str()));
+    if (std::regex_search(line, m, ready_re)) {
+      agents.emplace_back(m[1].str(), static_cast<pid_t>(std::stol(m[2].str())));
+      if (m[1].str() == "soundloc") soundloc = agents.back().second;
+    }
     all_ready = line.find("[coord] all agents ready") != std::string::npos;
   }
   ASSERT_TRUE(all_ready) << coord.read_rest(1);
@@ -180,6 +243,7 @@ TEST_F(DoaCorrectionLive, OneProcessPerAgentMatchesAndRecoversFromAKilledSoundlo
   const double off = tail_mean(offline_, 5.0), on = tail_mean(theta, 5.0);
   std::printf("DOACorrection distributed: offline θ_corr %.2f°, live %.2f° (last 5 s)\n", off, on);
   EXPECT_LT(masa::angular_distance(on, off), 3.0);
+  for (const auto& [name, pid] : agents) std::printf("  %-14s CPU %.1f %% of one core\n", name.c_str(), 100 * cpu_share(pid));
 
   // Kill soundloc: the coordinator restarts it, and θ_est comes back within 3 s.
   const double t_kill = listen.now();
