@@ -13,6 +13,7 @@ packages=(
   libfftw3-dev libeigen3-dev libsndfile1-dev libsoxr-dev libyaml-cpp-dev libspdlog-dev
   libcli11-dev nlohmann-json3-dev libssl-dev libsvm-dev libwebrtc-audio-processing-dev
   libjack-jackd2-dev jackd2 cyclonedds-dev cyclonedds-tools libfastrtps-dev fastddsgen
+  tmux  # masa coord --tmux: one pane per agent
   # reports (SVG → PNG figures, PNG decoding in their tests) and the dashboard (HTTP server,
   # headless browser for its tests)
   librsvg2-bin fonts-dejavu-core libpng-dev libcpp-httplib-dev chromium

@@ -25,6 +25,7 @@
 
 #include "command_registry.hpp"
 #include "dashboard_server.hpp"
+#include "tmux_panes.hpp"
 #include "live_host.hpp"
 #include "masa/live/jack_session.hpp"
 #include "masa/runtime/array_config.hpp"
@@ -46,6 +47,8 @@ struct CoordRequest {
   double ready_timeout = 30, duration = 0;
   bool no_restart = false, no_jack = false;
   int max_restarts = 5;
+  bool tmux = false;        // one tmux pane per agent instead of prefixed lines
+  std::string tmux_socket;  // tmux -L (empty: the default server)
 };
 
 fs::path default_control_path() {
@@ -145,6 +148,14 @@ class Coordinator {
         }
       }
       agents_.push_back(std::move(a));
+    }
+    if (r_.tmux) {
+      std::vector<std::string> names;
+      for (const auto& a : agents_) names.push_back(a.name);
+      const char* dir = std::getenv("XDG_RUNTIME_DIR");
+      const fs::path logs = fs::path(dir && *dir ? dir : "/tmp") / ("masa-coord-" + set_.name + "-" + std::to_string(getpid()));
+      tmux_ = std::make_unique<masa::cli::TmuxPanes>("masa-" + set_.name, r_.tmux_socket, logs, names);
+      log_line("coord", "tmux: one pane per agent, logs in " + logs.string() + "; watch with: " + tmux_->attach_command());
     }
     log_line("coord", "set " + set_.name + ": starting " + std::to_string(agents_.size()) + " agents");
     // Start in order; each must be ready before the next starts.
@@ -308,7 +319,10 @@ class Coordinator {
       if (line.rfind(masa::cli::kReadyPrefix, 0) == 0) {
         on_ready(a, line.substr(std::strlen(masa::cli::kReadyPrefix)));
       } else {
-        log_line(a.name, line);
+        if (tmux_)
+          tmux_->append(a.name, line);
+        else
+          log_line(a.name, line);
       }
     }
   }
@@ -384,6 +398,7 @@ class Coordinator {
   rt::SetConfig set_;
   std::vector<AgentProc> agents_;
   jack_client_t* jack_ = nullptr;
+  std::unique_ptr<masa::cli::TmuxPanes> tmux_;
   int sigfd_ = -1;
   int control_fd_ = -1;
   fs::path control_path_;
@@ -421,6 +436,8 @@ std::function<int()> add_coord(CLI::App& app) {
   app.add_option("--max-restarts", r->max_restarts, "crashes within 60 s after which an agent stays down")->check(CLI::NonNegativeNumber);
   app.add_flag("--no-restart", r->no_restart, "do not restart agents that crash");
   app.add_flag("--no-jack", r->no_jack, "run the agents without JACK (message-only sets)");
+  app.add_flag("--tmux", r->tmux, "one tmux pane per agent (session masa-SET) instead of [agent]-prefixed lines");
+  app.add_option("--tmux-socket", r->tmux_socket, "tmux server socket name (tmux -L), e.g. to keep it apart from yours");
   auto dashboard = std::make_shared<bool>(false);
   auto dashboard_port = std::make_shared<int>(8765);
   app.add_flag("--dashboard", *dashboard, "also serve the live browser view (the set's topics over DDS)");

@@ -9,7 +9,10 @@
 #include <cstring>
 #include <chrono>
 #include <regex>
+#include <fstream>
+#include <iterator>
 #include <set>
+#include <thread>
 
 #include <httplib.h>
 
@@ -164,6 +167,43 @@ TEST(CoordDashboard, ShowsTheAgentsTopicsAndEachProcessesStatistics) {
   EXPECT_TRUE(has("\"process\":\"test_doa_sink\"")) << stream.substr(0, 800);
   EXPECT_TRUE(has("\"name\":\"test_doa_sink\"")) << stream.substr(0, 800);
   EXPECT_TRUE(has("\"xruns\":0")) << stream.substr(0, 800);
+}
+
+// --tmux: one pane per agent (on a private tmux server), titled with the agent's name and
+// following its log; the session goes when the coordinator stops.
+TEST(CoordTmux, OnePanePerAgentFollowingItsLog) {
+  if (std::system("command -v tmux > /dev/null 2>&1") != 0) GTEST_SKIP() << "tmux not installed";
+  masa::testing::use_loopback_dds();
+  const std::string socket = "masa-test-" + std::to_string(getpid());
+  const std::string control = ::testing::TempDir() + "/coord-tmux-" + std::to_string(getpid()) + ".fifo";
+  Child coord({kHost, "coord", std::string(MASA_SOURCE_DIR) + "/tests/live/sets/Messages.yaml", "--no-jack", "--tmux",
+               "--tmux-socket", socket, "--control", control});
+  std::string line;
+  const auto m = wait_line(coord, "\\[coord\\] tmux: one pane per agent, logs in (\\S+);", 30, line);
+  ASSERT_FALSE(m.empty()) << coord.read_rest(1);
+  const std::string logs = m[1].str();
+  ASSERT_FALSE(wait_line(coord, "\\[coord\\] all agents ready", 30, line).empty()) << coord.read_rest(1);
+  auto tmux_out = [&](const std::string& args) {
+    std::string out;
+    FILE* p = popen(("tmux -L " + socket + " " + args + " 2>&1").c_str(), "r");
+    char buf[512];
+    while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+    if (p != nullptr) pclose(p);
+    return out;
+  };
+  const std::string panes = tmux_out("list-panes -t masa-Messages -F '#{pane_title} #{pane_start_command}'");
+  EXPECT_NE(panes.find("test_doa_source \"tail -n +1 -F"), std::string::npos) << panes;
+  EXPECT_NE(panes.find("test_doa_sink \"tail -n +1 -F"), std::string::npos) << panes;
+  // The agents' lines go to their logs (and panes), not to the coordinator's output.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::ifstream log(logs + "/test_doa_sink.log");
+  std::string content((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(content.find("test_doa_sink: running"), std::string::npos) << content;
+  EXPECT_EQ(coord.output().find("[test_doa_sink] "), std::string::npos) << coord.output();
+  coord.signal(SIGTERM);
+  EXPECT_EQ(coord.wait(15), 0) << coord.read_rest(1);
+  EXPECT_NE(tmux_out("has-session -t masa-Messages; echo rc=$?").find("rc=1"), std::string::npos);
+  std::system(("tmux -L " + socket + " kill-server 2>/dev/null; rm -rf " + logs).c_str());
 }
 
 TEST(CoordCli, BadInput) {
