@@ -16,23 +16,29 @@
 
 namespace fs = std::filesystem;
 
-TEST(DashboardLive, ShowsThetaPublishedOverDds) {
-  masa::testing::use_loopback_dds();
-  const fs::path log = fs::temp_directory_path() / ("masa_dash_dds_" + std::to_string(::getpid()) + ".log");
-  const int rc = std::system((std::string(MASA_BINARY) + " dashboard --port 0 --exit-after 40 > " + log.string() + " 2>&1 &").c_str());
-  ASSERT_EQ(rc, 0);
-  std::string url;
-  for (int i = 0; i < 200 && url.empty(); ++i) {
+namespace {
+// Starts `masa dashboard` (live over DDS) in the background, logging to `log`; returns its port
+// or 0 when it did not report its address within 10 s.
+int start_live_dashboard(const fs::path& log) {
+  if (std::system((std::string(MASA_BINARY) + " dashboard --port 0 --exit-after 40 > " + log.string() + " 2>&1 &").c_str()) != 0) return 0;
+  for (int i = 0; i < 200; ++i) {
     std::ifstream in(log);
     std::stringstream s;
     s << in.rdbuf();
     std::smatch m;
     const std::string text = s.str();
-    if (std::regex_search(text, m, std::regex("dashboard: http://127\\.0\\.0\\.1:([0-9]+)/"))) url = m[1];
+    if (std::regex_search(text, m, std::regex("dashboard: http://127\\.0\\.0\\.1:([0-9]+)/"))) return std::stoi(m[1]);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  ASSERT_FALSE(url.empty()) << "dashboard did not start";
-  const int port = std::stoi(url);
+  return 0;
+}
+}  // namespace
+
+TEST(DashboardLive, ShowsThetaPublishedOverDds) {
+  masa::testing::use_loopback_dds();
+  const fs::path log = fs::temp_directory_path() / ("masa_dash_dds_" + std::to_string(::getpid()) + ".log");
+  const int port = start_live_dashboard(log);
+  ASSERT_GT(port, 0) << "dashboard did not start";
 
   masa::dds::DdsTransport dds;
   const int w = dds.add_writer("/theta", masa::msg::Float32::kRosType);
@@ -69,24 +75,14 @@ TEST(DashboardLive, ShowsTheStatisticsOfALiveProcess) {
   const std::string tag = std::to_string(::getpid());
   const fs::path log = fs::temp_directory_path() / ("masa_dash_stats_" + tag + ".log");
   const fs::path agent_log = fs::temp_directory_path() / ("masa_dash_stats_agent_" + tag + ".log");
-  ASSERT_EQ(std::system((std::string(MASA_BINARY) + " dashboard --port 0 --exit-after 40 > " + log.string() + " 2>&1 &").c_str()), 0);
-  std::string url;
-  for (int i = 0; i < 200 && url.empty(); ++i) {
-    std::ifstream in(log);
-    std::stringstream s;
-    s << in.rdbuf();
-    std::smatch m;
-    const std::string text = s.str();
-    if (std::regex_search(text, m, std::regex("dashboard: http://127\\.0\\.0\\.1:([0-9]+)/"))) url = m[1];
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ASSERT_FALSE(url.empty()) << "dashboard did not start";
+  const int port = start_live_dashboard(log);
+  ASSERT_GT(port, 0) << "dashboard did not start";
   const std::string client = "stats_probe_" + tag;
   ASSERT_EQ(std::system((std::string(MASA_BINARY) + " agent doaoptimizer_dummy --no-jack --duration 30 --client " + client +
                          " > " + agent_log.string() + " 2>&1 &")
                             .c_str()),
             0);
-  httplib::Client cli("127.0.0.1", std::stoi(url));
+  httplib::Client cli("127.0.0.1", port);
   cli.set_read_timeout(20, 0);
   std::string stream;
   int seen = 0;
