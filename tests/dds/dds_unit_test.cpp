@@ -124,15 +124,15 @@ TEST(TypeSupport, RoundTripsKeepEveryField) {
   ps.periods = 123456789012ull;
   ps.xruns = 3;
   for (const char* n : {"soundloc", "beamformphase"}) {
-    msg::AgentTiming a;
-    a.name.assign({n, std::strlen(n)});
-    a.process_calls = 1000;
-    a.process_ms_mean = 0.05f;
-    a.process_ms_max = 1.25f;
-    a.dropped_periods = 2;
-    a.messages_dropped = 4;
-    a.output_underruns = 5;
-    ps.agents.push_back(a);
+    msg::AgentTiming timing;
+    timing.name.assign({n, std::strlen(n)});
+    timing.process_calls = 1000;
+    timing.process_ms_mean = 0.05f;
+    timing.process_ms_max = 1.25f;
+    timing.dropped_periods = 2;
+    timing.messages_dropped = 4;
+    timing.output_underruns = 5;
+    ps.agents.push_back(timing);
   }
   ps.header.stamp = {3, 1000};
   why = nullptr;
