@@ -29,6 +29,7 @@ struct Options {
   std::vector<double> costs{1, 10, 100};
   std::vector<double> gamma_scales{0.5, 1, 2};
   bool eval_only = false;
+  bool summary = false;  // FeatureParams::summary for a new model
   bool json = false;
   bool quiet = false;
 };
@@ -43,13 +44,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Dataset make_set(const masa::speech::SpeechCorpus& corpus, cl::SetRole role, uint64_t seed, int per_class, const Options& o) {
+Dataset make_set(const masa::speech::SpeechCorpus& corpus, cl::SetRole role, uint64_t seed, int per_class, const Options& o,
+                 const cl::FeatureParams& features) {
   cl::TrainingSetParams p;
   p.role = role;
   p.seed = seed;
   p.per_class = per_class;
   cl::WindowToFeatures f;
-  f.configure(cl::FeatureParams{});
+  f.configure(features);
   Dataset d;
   const int total = per_class * (static_cast<int>(cl::kUrbanClassNames.size()) - 1 + (role == cl::SetRole::heldout ? 1 : p.other_factor));
   const auto t0 = std::chrono::steady_clock::now();
@@ -144,8 +146,10 @@ int run(const Options& o) {
   cl::UrbanClassifier best;
 
   if (!o.eval_only) {
-    const auto train = make_set(corpus, cl::SetRole::train, o.seed, o.per_class, o);
-    const auto val = make_set(corpus, cl::SetRole::validation, o.seed + 100, o.val_per_class, o);
+    cl::FeatureParams features;
+    features.summary = o.summary;
+    const auto train = make_set(corpus, cl::SetRole::train, o.seed, o.per_class, o, features);
+    const auto val = make_set(corpus, cl::SetRole::validation, o.seed + 100, o.val_per_class, o, features);
     const double d = static_cast<double>(train.x[0].size());
     double best_acc = -1;
     json grid = json::array();
@@ -155,7 +159,7 @@ int run(const Options& o) {
         cl::SvmTrainParams sp;
         sp.C = C;
         sp.gamma = gs / d;
-        auto m = cl::UrbanClassifier::train(train.x, train.y, classes, cl::FeatureParams{}, sp);
+        auto m = cl::UrbanClassifier::train(train.x, train.y, classes, features, sp);
         const auto e = evaluate(m, val);
         grid.push_back({{"C", C}, {"gamma", sp.gamma}, {"validation_accuracy", e.accuracy}, {"support_vectors", m.support_vectors()}});
         if (!o.quiet)
@@ -197,7 +201,7 @@ int run(const Options& o) {
 
   // Held-out: other seeds (rooms, levels, mixes, clips) and the ru voice, through the saved files.
   auto model = cl::UrbanClassifier::load(o.out);
-  const auto held = make_set(corpus, cl::SetRole::heldout, o.heldout_seed, o.heldout_per_class, o);
+  const auto held = make_set(corpus, cl::SetRole::heldout, o.heldout_seed, o.heldout_per_class, o, model.feature_params());
   const auto e = evaluate(model, held);
   json conf = json::object();
   for (size_t i = 0; i < classes.size(); ++i) {
@@ -242,6 +246,8 @@ std::function<int()> add_train_urban(CLI::App& app) {
   app.add_option("--C", o->costs, "SVM costs to try")->expected(1, 16);
   app.add_option("--gamma-scale", o->gamma_scales, "RBF gammas to try, times 1/feature count")->expected(1, 16);
   app.add_flag("--evaluate-only", o->eval_only, "only evaluate the model at --out on the held-out set");
+  app.add_flag("--summary-features", o->summary,
+               "append each MFCC's mean, deviation and maximum over the window to the flattened MFCCs (position-free)");
   app.add_flag("--json", o->json, "print the summary as JSON");
   app.add_flag("-q,--quiet", o->quiet, "no progress on stderr");
   app.footer(

@@ -197,6 +197,60 @@ TEST(WindowToFeatures, FadesSilenceTheEdges) {
   EXPECT_NEAR(rms(std::vector<float>(100, 0.5f)), 0.5, 1e-9);
 }
 
+TEST(WindowToFeatures, SummaryIsEachCoefficientsMeanDeviationAndMaximum) {
+  FeatureParams plain;
+  FeatureParams with = plain;
+  with.summary = true;
+  WindowToFeatures a, b;
+  a.configure(plain);
+  b.configure(with);
+  const size_t n_mfcc = static_cast<size_t>(plain.mfcc.n_mfcc);
+  ASSERT_EQ(b.feature_count(), a.feature_count() + 3 * n_mfcc);
+  auto x = tone(900, 0.1, static_cast<size_t>(plain.window_samples));
+  for (size_t i = x.size() / 3; i < x.size() / 2; ++i) x[i] += 0.2f * std::sin(0.7f * static_cast<float>(i));  // a burst
+  std::vector<float> fa(a.feature_count()), fb(b.feature_count());
+  a.compute(x, fa);
+  b.compute(x, fb);
+  // The flattened MFCCs come first, unchanged.
+  EXPECT_TRUE(std::equal(fa.begin(), fa.end(), fb.begin()));
+  const size_t frames = fa.size() / n_mfcc;
+  for (size_t c = 0; c < n_mfcc; ++c) {
+    double sum = 0, sq = 0, peak = -1e30;
+    for (size_t t = 0; t < frames; ++t) {
+      const double v = fa[c * frames + t];
+      sum += v;
+      sq += v * v;
+      peak = std::max(peak, v);
+    }
+    const double mean = sum / static_cast<double>(frames);
+    EXPECT_NEAR(fb[fa.size() + 3 * c], mean, 1e-3 * (1 + std::abs(mean)));
+    EXPECT_NEAR(fb[fa.size() + 3 * c + 1], std::sqrt(sq / static_cast<double>(frames) - mean * mean), 1e-2);
+    EXPECT_EQ(fb[fa.size() + 3 * c + 2], static_cast<float>(peak));
+  }
+  // A wrong output length is refused, not overrun.
+  EXPECT_THROW(b.compute(x, fa), std::invalid_argument);
+}
+
+TEST(UrbanClassifier, SummaryFeaturesSurviveSaveAndLoad) {
+  FeatureParams fp = tiny_features();
+  fp.summary = true;  // 12 flattened + 3 summary values
+  std::vector<std::vector<float>> x;
+  std::vector<int> y;
+  toy_problem(x, y, 90, 3);
+  for (auto& v : x) v.insert(v.end(), {v[0], v[1], v[2]});
+  const auto dir = temp_dir("summary");
+  auto m = UrbanClassifier::train(x, y, {"a", "b", "c"}, fp, SvmTrainParams{});
+  m.save(dir / "s.model");
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "s.features.json"));
+  EXPECT_EQ(j["features"]["summary"], true);
+  const auto l = UrbanClassifier::load(dir / "s.model");
+  EXPECT_TRUE(l.feature_params().summary);
+  EXPECT_EQ(l.feature_count(), 15u);
+  // The shipped model predates the field: it loads as the reference's features.
+  EXPECT_FALSE(UrbanClassifier::load(fs::path(MASA_SOURCE_DIR) / "models" / "urban-svm.model").feature_params().summary);
+  fs::remove_all(dir);
+}
+
 TEST(UrbanClassifier, TrainsSavesLoadsAndMatchesLibsvm) {
   std::vector<std::vector<float>> x, xt;
   std::vector<int> y, yt;

@@ -43,7 +43,25 @@ void WindowToFeatures::compute(std::span<const float> window, std::span<float> o
     faded_[i] *= fade_[i];
     faded_[len - 1 - i] *= fade_[i];
   }
-  mfcc_.compute(faded_, out);
+  if (out.size() != feature_count()) throw std::invalid_argument("features: output length differs from feature_count()");
+  const size_t frames = mfcc_.frames(), flat = mfcc_.feature_count();
+  mfcc_.compute(faded_, out.first(flat));
+  if (!p_.summary) return;
+  for (size_t c = 0; c < static_cast<size_t>(p_.mfcc.n_mfcc); ++c) {
+    const float* x = out.data() + c * frames;  // coefficient-major: out[c * frames + t]
+    double sum = 0, sq = 0;
+    float peak = x[0];
+    for (size_t t = 0; t < frames; ++t) {
+      sum += x[t];
+      sq += static_cast<double>(x[t]) * x[t];
+      peak = std::max(peak, x[t]);
+    }
+    const double mean = sum / static_cast<double>(frames);
+    float* o = out.data() + flat + 3 * c;
+    o[0] = static_cast<float>(mean);
+    o[1] = static_cast<float>(std::sqrt(std::max(0.0, sq / static_cast<double>(frames) - mean * mean)));
+    o[2] = peak;
+  }
 }
 
 double rms(std::span<const float> x) {
@@ -114,6 +132,7 @@ UrbanClassifier UrbanClassifier::load(const fs::path& model_file) {
     c.fp_.mfcc = mp;
     c.fp_.window_samples = f.at("window_samples").get<int>();
     c.fp_.fade_s = f.at("fade_s").get<double>();
+    c.fp_.summary = f.value("summary", false);  // models before the summary features have none
     c.classes_ = j.at("classes").get<std::vector<std::string>>();
     c.mean_ = j.at("scaling").at("mean").get<std::vector<double>>();
     std::vector<double> scale = j.at("scaling").at("scale").get<std::vector<double>>();
@@ -136,8 +155,8 @@ UrbanClassifier UrbanClassifier::load(const fs::path& model_file) {
   }
   if (c.classes_.size() < 2) throw fail(side, "needs at least two classes");
   {
-    AudioToMfcc probe;
-    probe.configure(c.fp_.mfcc, static_cast<size_t>(c.fp_.window_samples));
+    WindowToFeatures probe;
+    probe.configure(c.fp_);
     if (probe.feature_count() != c.mean_.size())
       throw fail(side, "the feature parameters give " + std::to_string(probe.feature_count()) + " features but the scaling has " +
                            std::to_string(c.mean_.size()));
@@ -265,7 +284,7 @@ void UrbanClassifier::save(const fs::path& model_file) const {
   for (size_t i = 0; i < scale.size(); ++i) scale[i] = 1.0 / inv_scale_[i];
   json j = {{"format", "masa-urban-svm-1"},
             {"classes", classes_},
-            {"features", {{"window_samples", fp_.window_samples}, {"fade_s", fp_.fade_s}, {"mfcc", mfcc_to_json(fp_.mfcc)}}},
+            {"features", {{"window_samples", fp_.window_samples}, {"fade_s", fp_.fade_s}, {"summary", fp_.summary}, {"mfcc", mfcc_to_json(fp_.mfcc)}}},
             {"svm", {{"C", cost_}, {"gamma", gamma_}}},  // C is not in libsvm's file (a training-only parameter)
             {"scaling", {{"mean", mean_}, {"scale", scale}}}};
   std::ofstream out(side);

@@ -33,14 +33,18 @@ struct FeatureParams {
   MfccParams mfcc;
   int window_samples = 93 * 1024;  // 1.984 s at 48 kHz: the reference's 93 periods
   double fade_s = 0.25;            // linear fade-in and fade-out at the window's ends
+  // Also append, per coefficient, its mean, standard deviation and maximum over the frames: a
+  // description of the window that does not move when the sound moves inside it (the flattened
+  // MFCCs of the reference are position-sensitive). Off: exactly the reference's features.
+  bool summary = false;
 };
 void validate(const FeatureParams& p);  // std::invalid_argument naming the field
 
-// Window → flattened MFCCs. configure() allocates; compute() does not.
+// Window → flattened MFCCs (then the summary, when asked). configure() allocates; compute() does not.
 class WindowToFeatures {
  public:
   void configure(const FeatureParams& p);
-  size_t feature_count() const { return mfcc_.feature_count(); }
+  size_t feature_count() const { return mfcc_.feature_count() + (p_.summary ? 3 * static_cast<size_t>(p_.mfcc.n_mfcc) : 0); }
   const FeatureParams& params() const { return p_; }
   // window: window_samples samples, oldest first; out: feature_count() values.
   void compute(std::span<const float> window, std::span<float> out);
