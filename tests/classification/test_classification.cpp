@@ -246,8 +246,17 @@ TEST(UrbanClassifier, SummaryFeaturesSurviveSaveAndLoad) {
   const auto l = UrbanClassifier::load(dir / "s.model");
   EXPECT_TRUE(l.feature_params().summary);
   EXPECT_EQ(l.feature_count(), 15u);
-  // The shipped model predates the field: it loads as the reference's features.
-  EXPECT_FALSE(UrbanClassifier::load(fs::path(MASA_SOURCE_DIR) / "models" / "urban-svm.model").feature_params().summary);
+  // A features file from before the field (none written) loads as the reference's features.
+  std::vector<std::vector<float>> xp;
+  std::vector<int> yp;
+  toy_problem(xp, yp, 90, 4);
+  UrbanClassifier::train(xp, yp, {"a", "b", "c"}, tiny_features(), SvmTrainParams{}).save(dir / "old.model");
+  auto old = nlohmann::json::parse(std::ifstream(dir / "old.features.json"));
+  old["features"].erase("summary");
+  std::ofstream(dir / "old.features.json") << old.dump();
+  const auto o = UrbanClassifier::load(dir / "old.model");
+  EXPECT_FALSE(o.feature_params().summary);
+  EXPECT_EQ(o.feature_count(), 12u);
   fs::remove_all(dir);
 }
 
