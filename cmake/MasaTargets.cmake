@@ -29,7 +29,7 @@ endfunction()
 # masa_test(NAME SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s]): one GoogleTest binary whose
 # tests are discovered into CTest with the given labels (unit, integration, slow, needs_jack).
 function(masa_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
@@ -40,10 +40,15 @@ function(masa_test name)
   target_compile_options(${name} PRIVATE ${MASA_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE MASA_SOURCE_DIR="${MASA_SOURCE_DIR}")
+  # RUN_SERIAL: nothing else runs beside it (real-time runs on a 2-core machine).
+  set(serial FALSE)
+  if(ARG_RUN_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY "${CMAKE_BINARY_DIR}"
     PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
-               ENVIRONMENT "MASA_DATA_DIR=${MASA_SOURCE_DIR}"
+               ENVIRONMENT "MASA_DATA_DIR=${MASA_SOURCE_DIR}" RUN_SERIAL ${serial}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -9,9 +9,11 @@ target_include_directories(live_coord_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}"
 target_compile_definitions(live_coord_test PRIVATE MASA_TEST_HOST="$<TARGET_FILE:masa_test_host>")
 add_dependencies(live_coord_test masa_test_host)
 # The whole DOACorrection set live, in one process and as one process per agent, against the
-# offline run of a 20-s paper scene (about 70 s: the scene is played in real time twice).
+# offline run of a 20-s paper scene (about 50 s: the scene is played in real time twice). Run
+# alone: the dummy JACK driver is not real-time scheduled, and with the other tests beside it on
+# 2 cores it misses periods (xruns) that are not the agents' doing.
 masa_test(live_doacorrection_test SOURCES doacorrection_live_test.cpp DEPS masa::dds masa::core nlohmann_json::nlohmann_json
-          LABELS needs_jack TIMEOUT 400)
+          LABELS needs_jack TIMEOUT 400 RUN_SERIAL)
 target_include_directories(live_doacorrection_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(live_doacorrection_test PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
 add_dependencies(live_doacorrection_test masa)
