@@ -26,6 +26,22 @@ struct FrameScratch {
   char text[msg::Header{}.frame_id.capacity() + 1];
 };
 
+template <size_t N>
+char* text_to_c(const FixedVector<char, N>& v, FrameScratch& s) {
+  static_assert(N < sizeof s.text);
+  std::copy_n(v.data(), v.size(), s.text);
+  s.text[v.size()] = '\0';
+  return s.text;
+}
+template <size_t N>
+const char* text_from_c(const char* c, FixedVector<char, N>& v, const char* too_long) {
+  const char* t = c ? c : "";
+  const size_t n = std::strlen(t);
+  if (n > N) return too_long;
+  v.assign({t, n});
+  return nullptr;
+}
+
 void header_to_c(const msg::Header& h, std_msgs_msg_dds__Header_& c, FrameScratch& s) {
   c.stamp.sec = h.stamp.sec;
   c.stamp.nanosec = h.stamp.nanosec;
@@ -199,19 +215,14 @@ struct SoundClassWire {
 void soundclass_to_c(const void* mp, void* w) {
   const auto& m = *static_cast<const msg::SoundClass*>(mp);
   auto& x = *static_cast<SoundClassWire*>(w);
-  std::copy_n(m.class_name.data(), m.class_name.size(), x.name.text);
-  x.name.text[m.class_name.size()] = '\0';
-  x.c.class_name = x.name.text;
+  x.c.class_name = text_to_c(m.class_name, x.name);
   seq_to_c(m.decision_values, x.c.decision_values);
   header_to_c(m.header, x.c.header, x.frame);
 }
 const char* soundclass_from_c(const void* sp, void* mp) {
   const auto& s = *static_cast<const masa_msgs_msg_dds__SoundClass_*>(sp);
   auto& m = *static_cast<msg::SoundClass*>(mp);
-  const char* name = s.class_name ? s.class_name : "";
-  const size_t n = std::strlen(name);
-  if (n > m.class_name.capacity()) return "class_name is longer than 32 characters";
-  m.class_name.assign({name, n});
+  if (auto e = text_from_c(s.class_name, m.class_name, "class_name is longer than 32 characters")) return e;
   if (auto e = seq_from_c(s.decision_values, m.decision_values, "more decision values than the message holds (16)")) return e;
   return header_from_c(s.header, m.header);
 }
@@ -256,21 +267,6 @@ struct ProcessStatsWire {
   FrameScratch process;
   FrameScratch frame;
 };
-template <size_t N>
-char* text_to_c(const FixedVector<char, N>& v, FrameScratch& s) {
-  static_assert(N < sizeof s.text);
-  std::copy_n(v.data(), v.size(), s.text);
-  s.text[v.size()] = '\0';
-  return s.text;
-}
-template <size_t N>
-const char* text_from_c(const char* c, FixedVector<char, N>& v, const char* too_long) {
-  const char* t = c ? c : "";
-  const size_t n = std::strlen(t);
-  if (n > N) return too_long;
-  v.assign({t, n});
-  return nullptr;
-}
 void processstats_to_c(const void* mp, void* w) {
   const auto& m = *static_cast<const msg::ProcessStats*>(mp);
   auto& x = *static_cast<ProcessStatsWire*>(w);
