@@ -47,6 +47,11 @@ class DoaOptimizerAgent : public rt::Agent {
             "after a reset keep Q_best (the paper's listing read literally) instead of forgetting it (reference code)");
     d.param("best_is_measured", &p_.optimizer.best_is_measured_theta,
             "remember as θ_best the θ_corr the quality was measured for, instead of the paper's next candidate");
+    d.param("probe_start", &p_.optimizer.probe_start_deg,
+            "not the paper: after a start or reset measure Q there, step this far and take the first gradient between the two "
+            "(0 = the paper's first gradient against θ = 0°, a kick toward 0°)")
+        .unit("deg")
+        .range(0.0, 30.0);
     windows_ = &d.counter("windows", "optimization windows (one per used quality sample)");
     quality_nan_ = &d.counter("quality_non_finite", "quality samples ignored because they were NaN or infinite");
     quality_early_ = &d.counter("quality_before_doa", "quality samples ignored because no DOA was known yet");

@@ -191,6 +191,46 @@ TEST(DoaOptimizer, TheFirstStepAfterAStartPointsToZero) {
   }
 }
 
+TEST(DoaOptimizer, ProbeStartMeasuresBeforeItSteps) {
+  // probe_start (not the paper): the first window steps by the probe, whatever Q is; the second
+  // window's gradient is the difference of the two measured qualities over the probe.
+  OptimizerParams p = stoi_params();
+  p.probe_start_deg = 2.0;
+  p.merge = false;
+  DoaOptimizer opt;
+  opt.configure(p);
+  opt.start(40.0);
+  EXPECT_DOUBLE_EQ(opt.update(0.80), 42.0);
+  EXPECT_EQ(opt.state().gradient, 0.0);
+  // Quality fell at 42°: the peak is the other way, so the step goes back below 42° (toward
+  // the measured better side, not toward 0° by default: a peak above 42 would go up).
+  const double next = opt.update(0.78);
+  EXPECT_NEAR(opt.state().gradient, ((1 - 0.78) - (1 - 0.80)) / 2.0, 1e-9);
+  EXPECT_LT(next, 42.0);
+  DoaOptimizer up;
+  up.configure(p);
+  up.start(40.0);
+  up.update(0.78);
+  EXPECT_GT(up.update(0.80), 42.0);  // better at 42°: keep going up
+  // Against the paper's start: on a peak at 60° from 50°, the paper's first step heads down
+  // (toward 0°), the probe's heads up toward the peak.
+  for (double probe : {0.0, 2.0}) {
+    OptimizerParams q = stoi_params();
+    q.probe_start_deg = probe;
+    q.merge = false;
+    DoaOptimizer o;
+    o.configure(q);
+    double th = o.start(50.0);
+    th = o.update(concave(th, 60.0));
+    th = o.update(concave(th, 60.0));
+    if (probe == 0.0) EXPECT_LT(th, 50.0);
+    else EXPECT_GT(th, 52.0);
+  }
+  OptimizerParams bad = stoi_params();
+  bad.probe_start_deg = 45.0;
+  EXPECT_NE(bad.validate().find("probe_start_deg"), std::string::npos);
+}
+
 TEST(DoaOptimizer, ResetsAfterOvershooting) {
   // A large η overshoots the peak; the windows past it are worse than the best, so after i_ncm
   // of them the optimizer returns to the best direction seen.

@@ -39,6 +39,7 @@ std::string OptimizerParams::validate() const {
   if (bored_windows < 0) return "bored_windows must not be negative";
   if (!(sigma_est_bored >= 0.0) || !std::isfinite(sigma_est_bored)) return "sigma_est_bored must be a non-negative number";
   if (!(sigma_corr_bored >= 0.0) || !std::isfinite(sigma_corr_bored)) return "sigma_corr_bored must be a non-negative number";
+  if (!(probe_start_deg >= 0.0 && probe_start_deg <= 30.0)) return "probe_start_deg must be in [0, 30] degrees";
   return {};
 }
 
@@ -70,6 +71,7 @@ void DoaOptimizer::reset() {
 double DoaOptimizer::start(double theta0_deg) {
   started_ = true;
   s_.theta_c = wrap180(theta0_deg);
+  s_.probe_pending = p_.probe_start_deg > 0.0;
   loop_top();
   return s_.theta_c;
 }
@@ -82,6 +84,16 @@ double DoaOptimizer::update(double quality) {
   // Q_p ← Q_c; Q_c ← quality_norm(Q).
   s_.q_p = s_.q_c;
   s_.q_c = p_.q_max - quality;
+  if (s_.probe_pending) {
+    // The start point is measured: step aside by the probe; the next window's gradient is
+    // then (Q(θ_c) − Q(θ_p)) / (θ_c − θ_p) between two measured points.
+    s_.probe_pending = false;
+    s_.gradient = 0.0;
+    s_.theta_p = s_.theta_c;
+    s_.theta_c = wrap180(s_.theta_c + p_.probe_start_deg);
+    loop_top();
+    return s_.theta_c;
+  }
   // ∇Q = (Q_c − Q_p) / (θ_c − θ_p + ε); the angle difference is circular.
   const double den = angular_difference(s_.theta_c, s_.theta_p) + p_.epsilon;
   double g = den != 0.0 ? (s_.q_c - s_.q_p) / den : 0.0;
@@ -135,6 +147,7 @@ void DoaOptimizer::reset_to(double theta) {
   s_.q_c = 0.0;
   s_.i_nocorr = 0;
   s_.i_calc = 0;
+  s_.probe_pending = p_.probe_start_deg > 0.0;
 }
 
 double DoaOptimizer::merge_theta() {

@@ -43,6 +43,11 @@ struct OptimizerParams {
   // best_is_measured_theta: θ_best ← θ_p (the θ_corr that Q_c was measured for) instead of
   // the paper's θ_c (the candidate after the step).
   bool best_is_measured_theta = false;
+  // probe_start_deg > 0: not the paper. After a start or a reset the paper's state θ_p = Q_p = 0
+  // makes the first gradient (Q_MAX − Q)/θ_c, a kick toward 0° whatever the landscape. With a
+  // probe the first window only measures Q at θ_c, then θ_c moves by this many degrees, and the
+  // first gradient is the difference of two measured qualities. 0 = the paper.
+  double probe_start_deg = 0.0;
 
   // Empty when valid, else what is wrong (names the field).
   std::string validate() const;
@@ -66,6 +71,7 @@ struct OptimizerState {
   long resets = 0;       // resets to θ_best
   long excitements = 0;  // bored → excited transitions
   long restarts = 0;     // Algorithm 1 restarted on becoming bored again
+  bool probe_pending = false;  // the next window measures the start point (probe_start_deg > 0)
 };
 
 class DoaOptimizer {
