@@ -52,7 +52,10 @@ double target_reference_power(const Scene& scene) {
   return n > 0 ? sum / static_cast<double>(n) : 0.0;
 }
 
+// What every run shares, read once.
 struct Prepared {
+  std::filesystem::path data_dir;
+  rt::SetConfig set;
   audio_io::AudioData mixture;
   double noise_rms = 0;     // 0: the scene declares no sensor noise
   size_t run_frames = 0;
@@ -81,14 +84,18 @@ std::vector<std::string> case_overrides(const Scene& scene, const ProtocolOption
   return ov;
 }
 
-ProtocolResult run_case(const Scene& scene, const ProtocolOptions& o, const Prepared& p, const ProtocolCase& c) {
-  const fs::path data_dir = o.data_dir.empty() ? rt::default_data_dir() : o.data_dir;
-  const rt::SetConfig set = rt::load_set(o.set, data_dir);
+rt::Graph case_graph(const Scene& scene, const ProtocolOptions& o, const Prepared& p, const ProtocolCase& c) {
   rt::GraphOptions gopt;
-  gopt.data_dir = data_dir;
+  gopt.data_dir = p.data_dir;
   for (const auto& ov : case_overrides(scene, o, c)) gopt.overrides.push_back(rt::parse_override(ov));
   gopt.input_channels = p.mixture.channels;
-  rt::Graph graph = rt::build_graph(set, gopt);
+  return rt::build_graph(p.set, gopt);
+}
+
+bool is_good(double rms_deg, const ProtocolOptions& o) { return std::isfinite(rms_deg) && rms_deg <= o.good_within_deg; }
+
+ProtocolResult run_case(const Scene& scene, const ProtocolOptions& o, const Prepared& p, const ProtocolCase& c) {
+  rt::Graph graph = case_graph(scene, o, p, c);
 
   const size_t first = static_cast<size_t>(std::llround(c.offset_s * rt::kSampleRate));
   std::mt19937_64 rng(c.noise_seed);
@@ -106,7 +113,7 @@ ProtocolResult run_case(const Scene& scene, const ProtocolOptions& o, const Prep
   ThetaTap tap;
   exec.set_observer(&tap);
   rt::ConfigureContext ctx;
-  ctx.data_dir = data_dir;
+  ctx.data_dir = p.data_dir;
   ctx.info = [](const std::string&) {};
   ctx.warn = [](const std::string& s) { std::fprintf(stderr, "warning: %s\n", s.c_str()); };
   exec.start(ctx);
@@ -117,7 +124,7 @@ ProtocolResult run_case(const Scene& scene, const ProtocolOptions& o, const Prep
   r.c = c;
   r.theta_values = static_cast<int>(tap.theta.size());
   r.rms_deg = scored_rms(tap.theta, scene.target_azimuth, c.offset_s, o.converge_share);
-  r.good = std::isfinite(r.rms_deg) && r.rms_deg <= o.good_within_deg;
+  r.good = is_good(r.rms_deg, o);
   return r;
 }
 
@@ -181,6 +188,8 @@ double scored_rms(const std::vector<metrics::TimedAngle>& theta, const std::vect
 std::vector<ProtocolResult> run_protocol(const Scene& scene, const ProtocolOptions& o, const std::vector<ProtocolCase>& cases,
                                          const std::function<void(const ProtocolResult&, size_t)>& progress) {
   Prepared p;
+  p.data_dir = o.data_dir.empty() ? rt::default_data_dir() : o.data_dir;
+  p.set = rt::load_set(o.set, p.data_dir);
   p.mixture = load_input(scene.dir / "mixture.wav", [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); });
   const double max_offset = cases.empty() ? 0.0 : std::max_element(cases.begin(), cases.end(), [](auto& a, auto& b) {
                                                     return a.offset_s < b.offset_s;
@@ -194,12 +203,7 @@ std::vector<ProtocolResult> run_protocol(const Scene& scene, const ProtocolOptio
   }
   // Check the set and the overrides once, before any work (a bad one fails every run alike).
   if (!cases.empty()) {
-    const fs::path data_dir = o.data_dir.empty() ? rt::default_data_dir() : o.data_dir;
-    rt::GraphOptions gopt;
-    gopt.data_dir = data_dir;
-    for (const auto& ov : case_overrides(scene, o, cases.front())) gopt.overrides.push_back(rt::parse_override(ov));
-    gopt.input_channels = p.mixture.channels;
-    const rt::Graph g = rt::build_graph(rt::load_set(o.set, data_dir), gopt);
+    const rt::Graph g = case_graph(scene, o, p, cases.front());
     bool has_optimizer = false;
     for (const auto& h : g.agents) has_optimizer = has_optimizer || h->type() == "doaoptimizer";
     if (!has_optimizer) throw ConfigError("doa-protocol: set '" + o.set + "' has no doaoptimizer agent (use DOACorrection or DOACorrectionMix)");
@@ -261,7 +265,7 @@ std::vector<ProtocolResult> run_protocol(const Scene& scene, const ProtocolOptio
       results[i].c = cases[i];
       results[i].rms_deg = v["rms"].is_null() ? std::nan("") : v["rms"].get<double>();
       results[i].theta_values = v["n"].get<int>();
-      results[i].good = std::isfinite(results[i].rms_deg) && results[i].rms_deg <= o.good_within_deg;
+      results[i].good = is_good(results[i].rms_deg, o);
       seen[i] = true;
     }
   }

@@ -1,5 +1,8 @@
 #include "demo_test_support.hpp"
 
+#include <fstream>
+#include <sstream>
+
 #include "masa/enhancement/demucs.hpp"
 #include "masa/nn/safetensors.hpp"
 #include "masa/quality_estimation/qe_small.hpp"
@@ -20,6 +23,13 @@ DemoModels write_random_demo_models(const std::filesystem::path& dir) {
   nn::write_safetensors(m.demucsmix, enhancement::demucs_random_state(c, enhancement::kArchDemucsMix, 2), meta);
   nn::write_safetensors(m.qe, quality::qe_small_random_state(3), quality::qe_small_metadata());
   return m;
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 std::vector<std::string> model_overrides(const DemoModels& m) {

@@ -12,6 +12,9 @@ struct DemoModels {
 };
 // Writes demucs (H 8), demucsmix (H 8) and qe-small files with random weights into dir.
 DemoModels write_random_demo_models(const std::filesystem::path& dir);
+// A whole file as a string (empty when it cannot be read).
+std::string read_text(const std::filesystem::path& p);
+
 // --set demucs.model=… --set demucsmix.model=… --set onlinesqa.model=…
 std::vector<std::string> model_overrides(const DemoModels& m);
 

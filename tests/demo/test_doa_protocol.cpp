@@ -24,13 +24,6 @@ using masa::test::run_masa;
 
 namespace {
 
-std::string text(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 bool corpus_installed() { return fs::exists("/usr/share/asterisk/sounds/ru"); }
 
 }  // namespace
@@ -104,7 +97,7 @@ TEST(DoaProtocol, ShortProtocolScoresEveryRunAndWorkersMatchTheSequentialRun) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const auto models = masa::test::write_random_demo_models(dir / "models");
-  std::string spec = text(fs::path(MASA_SOURCE_DIR) / "configs" / "scenes" / "paper.yaml");
+  std::string spec = masa::test::read_text(fs::path(MASA_SOURCE_DIR) / "configs" / "scenes" / "paper.yaml");
   spec.replace(spec.find("duration_s: 30"), 14, "duration_s: 12");
   spec.replace(spec.find("repeat: 4"), 9, "repeat: 2");
   std::ofstream(dir / "paper-short.yaml") << spec;
@@ -123,8 +116,8 @@ TEST(DoaProtocol, ShortProtocolScoresEveryRunAndWorkersMatchTheSequentialRun) {
   };
   const auto seq = protocol("1", "start", dir / "seq.json");
   protocol("2", "start", dir / "par.json");
-  const auto a = nlohmann::json::parse(text(dir / "seq.json"));
-  const auto b = nlohmann::json::parse(text(dir / "par.json"));
+  const auto a = nlohmann::json::parse(masa::test::read_text(dir / "seq.json"));
+  const auto b = nlohmann::json::parse(masa::test::read_text(dir / "par.json"));
   EXPECT_EQ(a["combinations"], b["combinations"]);
   EXPECT_FALSE(fs::exists(dir / "seq.json.partial"));
   ASSERT_EQ(a["combinations"].size(), 2u);
@@ -149,7 +142,7 @@ TEST(DoaProtocol, ShortProtocolScoresEveryRunAndWorkersMatchTheSequentialRun) {
   };
   EXPECT_GT(far(a), 8.0) << a.dump();
   protocol("2", "soundloc", dir / "biased.json");
-  const auto biased = nlohmann::json::parse(text(dir / "biased.json"));
+  const auto biased = nlohmann::json::parse(masa::test::read_text(dir / "biased.json"));
   EXPECT_EQ(biased["injection"], "soundloc");
   EXPECT_GT(far(biased), 8.0) << biased.dump();
   EXPECT_NE(biased["combinations"], a["combinations"]);

@@ -23,13 +23,6 @@ namespace {
 
 const char* const kSets[] = {"Linear", "FrequencySelection", "DOACorrection", "DOACorrectionMix"};
 
-std::string text(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 bool corpus_installed() { return fs::exists("/usr/share/asterisk/sounds/ru"); }
 
 TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
@@ -40,7 +33,7 @@ TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
   fs::create_directories(dir);
   const auto models = masa::test::write_random_demo_models(dir / "models");
   // The paper scene, shortened to 5 s repeated twice.
-  std::string spec = text(fs::path(MASA_SOURCE_DIR) / "configs" / "scenes" / "paper.yaml");
+  std::string spec = masa::test::read_text(fs::path(MASA_SOURCE_DIR) / "configs" / "scenes" / "paper.yaml");
   const auto at = spec.find("duration_s: 30");
   ASSERT_NE(at, std::string::npos);
   spec.replace(at, 14, "duration_s: 5");
@@ -65,7 +58,7 @@ TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
   EXPECT_NE(r.err.find("DOACorrectionMix: run "), std::string::npos) << r.err;
 
   // The table, as printed and as written.
-  const std::string md = text(out / "table.md");
+  const std::string md = masa::test::read_text(out / "table.md");
   EXPECT_EQ(r.out.rfind(md, 0), 0u) << r.out;
   EXPECT_NE(md.find("| set | avg DOA error (°) | paper | STOI | paper | PESQ | paper | SDR (dB) | paper | ESTOI | SI-SDR (dB) |"),
             std::string::npos)
@@ -76,7 +69,7 @@ TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
   EXPECT_NE(md.find(" | 16.79 |"), std::string::npos) << md;  // the paper's DOACorrection SDR
   EXPECT_NE(md.find("Paper's ordering: **"), std::string::npos) << md;
   EXPECT_NE(md.find("| **total** |"), std::string::npos) << md;
-  const auto js = nlohmann::json::parse(text(out / "table.json"));
+  const auto js = nlohmann::json::parse(masa::test::read_text(out / "table.json"));
   ASSERT_EQ(js["sets"].size(), 4u);
   EXPECT_EQ(js["window"], "last:5");
   EXPECT_DOUBLE_EQ(js["sets"][0]["paper"]["doa_error_deg"].get<double>(), 90.1557);
@@ -95,7 +88,7 @@ TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
     EXPECT_EQ(wav.channels, 1) << set;
     EXPECT_EQ(wav.sample_rate, 16000) << set;
     EXPECT_GT(wav.frames(), static_cast<size_t>(9 * 16000)) << set;
-    EXPECT_EQ(text(out / "enhanced" / (set + ".wav")), text(out / "runs" / set / "topics" / "jackaudio_filtered.wav")) << set;
+    EXPECT_EQ(masa::test::read_text(out / "enhanced" / (set + ".wav")), masa::test::read_text(out / "runs" / set / "topics" / "jackaudio_filtered.wav")) << set;
     EXPECT_TRUE(fs::exists(out / "runs" / set / "report" / "index.html")) << set;
     if (figures) {
       EXPECT_TRUE(fs::exists(out / "runs" / set / "report" / "theta.png")) << set;
@@ -115,7 +108,7 @@ TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
   ASSERT_EQ(r2.rc, 0) << r2.out << r2.err;
   EXPECT_NE(r2.err.find("masa demo [1/3] scene " + spec_file.string() + ": reusing"), std::string::npos) << r2.err;
   EXPECT_EQ(fs::last_write_time(out / "scene" / "mixture.wav"), mixture_time);
-  EXPECT_EQ(r2.out, text(out / "table.md"));
+  EXPECT_EQ(r2.out, masa::test::read_text(out / "table.md"));
   EXPECT_EQ(r2.out.rfind("### Scene ", 0), 0u) << r2.out;
   EXPECT_FALSE(fs::exists(out / "runs" / "DOACorrection"));
   EXPECT_FALSE(fs::exists(out / "enhanced" / "DOACorrection.wav"));

@@ -34,13 +34,6 @@ class DemoErrors : public ::testing::Test {
     for (auto& a : extra) args.push_back(std::move(a));
     return run_masa(args);
   }
-  static std::string text(const fs::path& p) {
-    std::ifstream in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
   fs::path dir, out;
   masa::test::DemoModels models;
 };
@@ -71,7 +64,7 @@ TEST_F(DemoErrors, MissingModelLeavesAnEarlierDemoUntouched) {
                        "with `masa-train demucsmix --out DIR --export " + absent + "`"),
             std::string::npos)
       << r.err;
-  EXPECT_EQ(text(out / "table.md"), "earlier table\n");
+  EXPECT_EQ(masa::test::read_text(out / "table.md"), "earlier table\n");
   EXPECT_TRUE(fs::is_directory(out / "runs" / "Linear"));
   EXPECT_FALSE(fs::exists(out / "scene"));
 }

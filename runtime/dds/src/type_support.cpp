@@ -45,9 +45,7 @@ const char* text_from_c(const char* c, FixedVector<char, N>& v, const char* too_
 void header_to_c(const msg::Header& h, std_msgs_msg_dds__Header_& c, FrameScratch& s) {
   c.stamp.sec = h.stamp.sec;
   c.stamp.nanosec = h.stamp.nanosec;
-  std::copy_n(h.frame_id.data(), h.frame_id.size(), s.text);
-  s.text[h.frame_id.size()] = '\0';
-  c.frame_id = s.text;
+  c.frame_id = text_to_c(h.frame_id, s);
 }
 
 const char* header_from_c(const std_msgs_msg_dds__Header_& c, msg::Header& h) {
@@ -55,11 +53,7 @@ const char* header_from_c(const std_msgs_msg_dds__Header_& c, msg::Header& h) {
   h.stamp.nanosec = c.stamp.nanosec;
   // ROS allows nanosec up to 999999999 only.
   if (c.stamp.nanosec >= 1000000000u) return "header.stamp.nanosec is 1e9 or more";
-  const char* f = c.frame_id ? c.frame_id : "";
-  const size_t n = std::strlen(f);
-  if (n > h.frame_id.capacity()) return "header.frame_id is longer than 32 characters";
-  h.frame_id.assign({f, n});
-  return nullptr;
+  return text_from_c(c.frame_id, h.frame_id, "header.frame_id is longer than 32 characters");
 }
 
 template <size_t N>
