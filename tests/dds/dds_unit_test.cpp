@@ -11,6 +11,7 @@
 
 #include "DOA.h"
 #include "JackAudio.h"
+#include "ProcessStats.h"
 
 using namespace masa;
 
@@ -186,4 +187,28 @@ TEST(TypeSupport, MalformedSamplesAreRefusedWithTheReason) {
   std::string long_frame(40, 'x');
   a.header.frame_id = long_frame.data();
   EXPECT_STREQ(ja->from_c(&a, out.get()), "header.frame_id is longer than 32 characters");
+}
+
+TEST(TypeSupport, MalformedProcessStatsAreRefusedWithTheReason) {
+  const auto* ts = dds::find_type_support(msg::ProcessStats::kRosType);
+  masa_msgs_msg_dds__AgentTiming_ items[20] = {};
+  std::string name = "soundloc";
+  for (auto& a : items) a.name = name.data();
+  masa_msgs_msg_dds__ProcessStats_ s{};
+  std::string process = "masa_live";
+  s.process = process.data();
+  s.header.frame_id = const_cast<char*>("");
+  auto out = std::make_unique<msg::ProcessStats>();
+  s.agents = {2, 2, items, false};
+  EXPECT_EQ(ts->from_c(&s, out.get()), nullptr);
+  EXPECT_EQ(out->agents.size(), 2u);
+  s.agents = {20, 20, items, false};
+  EXPECT_STREQ(ts->from_c(&s, out.get()), "more agents than the message holds (16)");
+  s.agents = {2, 2, items, false};
+  std::string long_name(40, 'x');
+  items[1].name = long_name.data();
+  EXPECT_STREQ(ts->from_c(&s, out.get()), "an agent name is longer than 32 characters");
+  items[1].name = name.data();
+  s.process = long_name.data();
+  EXPECT_STREQ(ts->from_c(&s, out.get()), "process is longer than 32 characters");
 }
