@@ -22,6 +22,7 @@ packages=(
   # speech corpus (real recorded prompts; ru is for evaluation only) and its decoder
   ffmpeg asterisk-core-sounds-en-g722 asterisk-core-sounds-es-g722 asterisk-core-sounds-fr-g722
   asterisk-core-sounds-it-g722 asterisk-core-sounds-ru-g722
+  klettres-data ktuberling-data  # spoken letters, syllables, words: one talker per language folder
   libzip-dev libtorch-dev libopenblas0-pthread  # nn: torch zip checkpoints; libtorch parity/training (OpenBLAS: 2-8x faster libtorch)
 )
 

@@ -48,6 +48,8 @@ class DemucsAgentBase : public rt::Agent {
                    "data directory"
                  : "safetensors weight file of a Demucs (architecture demucs); relative paths are under the data "
                    "directory");
+    d.param("dry", &dry_, "share of the (delayed) input mixed into the output: dry·input + (1 − dry)·enhanced")
+        .range(0.0, 1.0);
     d.param("message_frames", &message_frames_, "samples per /jackaudio_filtered message").range(16, 4096);
     bad_input_ = &d.warning("bad_input", "non-finite input samples were replaced by zeros");
     odd_stereo_ = &d.warning("odd_stereo", "a /jackaudiostereo message had an odd number of values; dropped");
@@ -181,7 +183,11 @@ class DemucsAgentBase : public rt::Agent {
       model_runner_.process(in_target_, enhanced_);
     }
     float* dst = out_fifo_.data() + out_count_;
-    for (int i = 0; i < block_; ++i) dst[i] = enhanced_[static_cast<size_t>(i)] * scale;
+    const auto dry = static_cast<float>(dry_);
+    for (int i = 0; i < block_; ++i) {
+      const auto k = static_cast<size_t>(i);
+      dst[i] = (dry * in_target_[k] + (1.0f - dry) * enhanced_[k]) * scale;
+    }
     out_count_ += block_;
     filled_ = 0;
     blocks_->add();
@@ -217,6 +223,7 @@ class DemucsAgentBase : public rt::Agent {
 
   bool mix_;
   double input_length_ = 0.512;
+  double dry_ = 0.0;
   std::string model_ = "models/demucs-small.safetensors";
   int message_frames_ = 1024;
   rt::Publisher<msg::JackAudio>* pub_ = nullptr;

@@ -8,4 +8,4 @@ masa_library(localization
     src/doa_tracker.cpp
     src/sound_localizer.cpp
   DEPS masa::core masa::array_geometry
-  PRIVATE_DEPS PkgConfig::FFTW3F Eigen3::Eigen)
+  PRIVATE_DEPS masa::dsp PkgConfig::FFTW3F Eigen3::Eigen)

@@ -4,6 +4,6 @@ masa_library(metrics
   SOURCES src/octave_resample.cpp src/stoi.cpp src/bss_eval.cpp src/si_sdr.cpp src/doa_error.cpp src/fft_plan.cpp
           src/alignment.cpp
   DEPS masa::core
-  PRIVATE_DEPS PkgConfig::FFTW3 Eigen3::Eigen)
+  PRIVATE_DEPS masa::dsp PkgConfig::FFTW3 Eigen3::Eigen)
 # `#pragma omp simd` reductions (no OpenMP runtime): lets the resampler's dot product vectorise.
 target_compile_options(masa_metrics PRIVATE -fopenmp-simd)

@@ -7,12 +7,11 @@ masa_library(sim
     src/image_source.cpp
     src/decay.cpp
     src/rt60_fit.cpp
-    src/fft.cpp
     src/convolution.cpp
     src/noise.cpp
     src/test_signals.cpp
     src/trajectory.cpp
     src/scene.cpp
     src/random_scene.cpp
-  DEPS masa::core masa::array_geometry
+  DEPS masa::core masa::array_geometry masa::dsp
   PRIVATE_DEPS PkgConfig::FFTW3F Eigen3::Eigen)

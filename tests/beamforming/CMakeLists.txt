@@ -2,7 +2,7 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(masa_beamforming_scenes STATIC far_field_scene.cpp)
 target_include_directories(masa_beamforming_scenes PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(masa_beamforming_scenes PRIVATE ${MASA_WARNINGS})
-target_link_libraries(masa_beamforming_scenes PUBLIC masa::array_geometry masa::runtime masa::dsp PRIVATE PkgConfig::FFTW3)
+target_link_libraries(masa_beamforming_scenes PUBLIC masa::array_geometry masa::runtime masa::dsp PRIVATE masa::speech_corpus PkgConfig::FFTW3)
 
 masa_test(beamforming_tests
   SOURCES beamforming_test.cpp

@@ -42,8 +42,8 @@ struct Talkers {
   std::string what;
 };
 
-// Speech when ffmpeg and the asterisk prompts are there (en female target, it male
-// interferer), else the synthetic speech-like talkers.
+// Real speech (en female target, it male interferer; setup.sh installs both), or the
+// synthetic speech-like talkers.
 Talkers talkers(bool speech) {
   Talkers t;
   if (speech) {

@@ -2,6 +2,7 @@
 
 #include <fftw3.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include "masa/core/angles.hpp"
 #include "masa/dsp/resampler.hpp"
 #include "masa/messages/messages.hpp"
+#include "masa/speech_corpus/speech_corpus.hpp"
 
 namespace masa::test {
 
@@ -90,21 +92,16 @@ static void scale_to_rms(std::vector<float>& x, double target) {
 
 std::vector<float> asterisk_speech(const std::string& language, const std::vector<std::string>& prompts, double level,
                                    double gap_s) {
+  // The voice's own folder, as the corpus finds it (the language links need a recommended
+  // package that setup.sh does not install).
+  const speech::SpeechCorpus corpus;
+  const auto files = corpus.prompt_files(language);
   std::vector<float> speech16;
-  const std::filesystem::path dir = std::filesystem::path("/usr/share/asterisk/sounds") / language;
   for (const auto& p : prompts) {
-    const auto file = dir / (p + ".g722");
-    if (!std::filesystem::exists(file)) return {};
-    const std::string cmd = "ffmpeg -hide_banner -loglevel error -f g722 -i '" + file.string() + "' -f f32le -ar 16000 -ac 1 - 2>/dev/null";
-    FILE* f = popen(cmd.c_str(), "r");
-    if (f == nullptr) return {};
-    float buf[4096];
-    size_t got = 0, total = 0;
-    while ((got = fread(buf, sizeof(float), 4096, f)) > 0) {
-      speech16.insert(speech16.end(), buf, buf + got);
-      total += got;
-    }
-    if (pclose(f) != 0 || total == 0) return {};
+    const auto it = std::find_if(files.begin(), files.end(), [&](const auto& f) { return f.stem() == p; });
+    if (it == files.end()) throw std::runtime_error("asterisk voice " + language + " has no prompt " + p);
+    const auto x = speech::SpeechCorpus::decode_file(*it);
+    speech16.insert(speech16.end(), x.begin(), x.end());
     speech16.insert(speech16.end(), static_cast<size_t>(gap_s * 16000), 0.0f);
   }
   auto speech = dsp::resample(speech16, 16000.0, 48000.0);

@@ -29,7 +29,7 @@ std::vector<float> band_limited(std::span<const float> x, double rate, double f_
 Channels mix(std::span<const Channels> parts);
 
 // Decodes asterisk prompts (16 kHz G.722) with ffmpeg, concatenates them with `gap_s` of
-// silence, resamples to 48 kHz and scales to `rms`. Empty when ffmpeg or the files are missing.
+// silence, resamples to 48 kHz and scales to `rms`. Throws when the voice or a prompt is missing.
 std::vector<float> asterisk_speech(const std::string& language, const std::vector<std::string>& prompts, double rms,
                                    double gap_s = 0.15);
 

@@ -24,8 +24,6 @@ using masa::test::run_masa;
 
 namespace {
 
-bool corpus_installed() { return fs::exists("/usr/share/asterisk/sounds/ru"); }
-
 }  // namespace
 
 TEST(DoaProtocol, ScoredRmsSkipsTheFirstQuarterAndWrapsAngles) {
@@ -92,7 +90,6 @@ TEST(DoaProtocol, CliRefusalsNameTheProblemAndWriteNothing) {
 }
 
 TEST(DoaProtocol, ShortProtocolScoresEveryRunAndWorkersMatchTheSequentialRun) {
-  if (!corpus_installed()) GTEST_SKIP() << "asterisk-core-sounds-ru-g722 not installed";
   const fs::path dir = fs::temp_directory_path() / ("masa-doa-protocol-test-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);

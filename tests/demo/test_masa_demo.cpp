@@ -23,10 +23,7 @@ namespace {
 
 const char* const kSets[] = {"Linear", "FrequencySelection", "DOACorrection", "DOACorrectionMix"};
 
-bool corpus_installed() { return fs::exists("/usr/share/asterisk/sounds/ru"); }
-
 TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
-  if (!corpus_installed()) GTEST_SKIP() << "asterisk-core-sounds-ru-g722 not installed";
   ::setenv("MASA_PESQ", "off", 1);
   const fs::path dir = fs::temp_directory_path() / ("masa-demo-test-" + std::to_string(::getpid()));
   fs::remove_all(dir);

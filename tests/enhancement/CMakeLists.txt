@@ -1,10 +1,10 @@
 masa_test(enhancement_tests
-  SOURCES test_demucs.cpp test_convert.cpp
+  SOURCES test_demucs.cpp test_convert.cpp test_lstm_mask.cpp
   DEPS masa::enhancement
   LABELS unit)
 
 masa_test(demucs_agent_tests
-  SOURCES test_demucs_agent.cpp
+  SOURCES test_demucs_agent.cpp test_lstm_mask_agent.cpp
   DEPS masa::agents masa::enhancement
   LABELS unit)
 

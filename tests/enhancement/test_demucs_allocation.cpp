@@ -4,6 +4,7 @@
 
 #include "../nn/alloc_counter.inc"
 #include "agent_harness.hpp"
+#include "masa/enhancement/lstm_mask.hpp"
 
 using namespace masa;
 
@@ -28,6 +29,31 @@ void run(const std::string& type, enhancement::DemucsConfig c) {
   EXPECT_GE(h.sink.count, 30u) << type;
 }
 }  // namespace
+
+TEST(LstmMaskAllocation, CallbacksAllocateNothing) {
+  for (int inputs : {1, 2}) {
+    enhancement::LstmMaskConfig c;
+    c.inputs = inputs;
+    c.hidden = 32;
+    const std::string type = inputs == 2 ? "lstmmaskmix" : "lstmmask";
+    const auto path = test::scratch_dir() / (type + "_alloc.safetensors");
+    nn::write_safetensors(path, enhancement::lstm_mask_random_state(c, 4), c.to_metadata());
+    test::Harness h(type, 8);
+    h.set("model", path.string());
+    h.configure();
+    const auto x = test::test_signal(1000 * static_cast<size_t>(inputs), 8);
+    msg::JackAudio m;
+    m.data.assign(std::span<const float>(x.data(), x.size()));
+    m.size = static_cast<uint16_t>(x.size());
+    for (int k = 0; k < 4; ++k) h.deliver(m);  // warm-up: output flowing
+    alloc_count = 0;
+    alloc_counting = true;
+    for (int k = 0; k < 20; ++k) h.deliver(m);
+    alloc_counting = false;
+    EXPECT_EQ(alloc_count.load(), 0) << type;
+    EXPECT_GE(h.sink.count, 20u) << type;
+  }
+}
 
 TEST(DemucsAllocation, CallbacksAllocateNothing) {
   auto c = test::small_config();

@@ -141,7 +141,6 @@ struct DdsListener {
 class DoaCorrectionLive : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    if (!fs::exists("/usr/share/asterisk/sounds/ru")) return;
     dir_ = fs::temp_directory_path() / ("masa-doacorr-live-" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
@@ -164,7 +163,6 @@ class DoaCorrectionLive : public ::testing::Test {
     fs::remove_all(dir_, ec);
   }
   void SetUp() override {
-    if (!fs::exists("/usr/share/asterisk/sounds/ru")) GTEST_SKIP() << "asterisk-core-sounds-ru-g722 not installed";
     ASSERT_FALSE(offline_.empty()) << "the offline reference run failed";
     masa::testing::use_loopback_dds();
   }

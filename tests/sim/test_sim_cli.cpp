@@ -212,10 +212,6 @@ CommandResult run(const std::string& args) {
   return r;
 }
 
-bool corpus_installed() {
-  return fs::exists("/usr/share/asterisk/sounds/ru") && fs::exists("/usr/share/asterisk/sounds/en");
-}
-
 std::string bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream os;
@@ -249,7 +245,6 @@ sources:
 };
 
 TEST_F(SimCommand, SameSeedGivesIdenticalFiles) {
-  if (!corpus_installed()) GTEST_SKIP() << "asterisk-core-sounds-*-g722 not installed";
   const CommandResult a = run("sim --spec " + spec_.string() + " --out " + (dir_ / "a").string() + " -q");
   ASSERT_EQ(a.rc, 0) << a.out;
   const CommandResult b = run("sim --spec " + spec_.string() + " --out " + (dir_ / "b").string() + " -q");
@@ -272,7 +267,6 @@ TEST_F(SimCommand, SameSeedGivesIdenticalFiles) {
 }
 
 TEST_F(SimCommand, WritesTheSceneFormat) {
-  if (!corpus_installed()) GTEST_SKIP() << "asterisk-core-sounds-*-g722 not installed";
   const CommandResult a = run("sim --spec " + spec_.string() + " --out " + (dir_ / "s").string() + " -q --json");
   ASSERT_EQ(a.rc, 0) << a.out;
   const auto mix = audio_io::read_audio(dir_ / "s" / "mixture.wav");

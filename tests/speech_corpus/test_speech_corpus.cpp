@@ -21,6 +21,18 @@ namespace {
 
 const fs::path kSounds = "/usr/share/asterisk/sounds";
 
+// The en voice's own folder (asterisk-core-sounds-en-g722 installs en_US_f_Allison; the "en"
+// link exists only with the recommended package, which setup.sh does not install).
+fs::path en_dir() {
+  for (const auto& e : fs::directory_iterator(kSounds)) {
+    if (e.path().filename().string().rfind("en_", 0) == 0) return e.path();
+  }
+  return kSounds / "en_US_f_Allison";
+}
+
+// A fake voice's folder, named as the packages name theirs.
+std::string folder_of(const std::string& voice) { return voice + "_XX_f_Test"; }
+
 // A scratch folder removed at the end of the test.
 struct TempDir {
   fs::path path;
@@ -47,14 +59,16 @@ struct FakeRoot {
                                               "beep.g722",        "silence/1.g722", "tt-monkeys.g722"};
     for (const auto& v : voices) {
       for (const auto& p : prompts) {
-        fs::create_directories((root.path / v / p).parent_path());
-        fs::copy_file(kSounds / "en" / p, root.path / v / p);
+        fs::create_directories((root.path / folder_of(v) / p).parent_path());
+        fs::copy_file(en_dir() / p, root.path / folder_of(v) / p);
       }
     }
   }
   CorpusOptions options() const {
     CorpusOptions o;
     o.sounds_root = root.path;
+    o.klettres_root.clear();
+    o.ktuberling_root.clear();
     o.cache_dir = cache.path;
     return o;
   }
@@ -85,16 +99,89 @@ std::string error_of(const std::function<void()>& f) {
 
 TEST(SpeechCorpus, ListsTheInstalledVoices) {
   SpeechCorpus corpus(real_options());
-  EXPECT_EQ(corpus.voices(), (std::vector<std::string>{"en", "es", "fr", "it", "ru"}));
-  EXPECT_EQ(corpus.training_voices(), (std::vector<std::string>{"en", "es", "fr", "it"}));
+  const auto voices = corpus.voices();
+  ASSERT_GE(voices.size(), 5u);
+  EXPECT_EQ(std::vector<std::string>(voices.begin(), voices.begin() + 5),
+            (std::vector<std::string>{"en", "es", "fr", "it", "ru"}));
+  // klettres-data and ktuberling-data: one talker per wideband language folder.
+  EXPECT_THAT(voices, ::testing::IsSupersetOf({"klettres-de", "klettres-en_GB", "klettres-ru", "ktuberling-de",
+                                               "ktuberling-sr", "ktuberling-ru"}));
+  // Narrowband folders (8 kHz WAV) and copies of another folder (sr@latin = sr) are left out.
+  for (const char* v : {"ktuberling-es", "ktuberling-it", "ktuberling-sv", "ktuberling-sr@latin"}) {
+    EXPECT_THAT(voices, ::testing::Not(::testing::Contains(v))) << v;
+  }
+  const auto training = corpus.training_voices();
+  EXPECT_GE(training.size(), 30u);
+  EXPECT_THAT(training, ::testing::IsSupersetOf({"en", "es", "fr", "it", "klettres-de", "ktuberling-de"}));
+  for (const char* v : {"ru", "klettres-ru", "ktuberling-ru", masa::speech::kValidationVoice}) {
+    EXPECT_THAT(training, ::testing::Not(::testing::Contains(v))) << v;
+  }
   EXPECT_EQ(corpus.evaluation_voices(), (std::vector<std::string>{"ru"}));
+  EXPECT_EQ(corpus.validation_voices(), (std::vector<std::string>{masa::speech::kValidationVoice}));
   EXPECT_TRUE(masa::speech::is_evaluation_voice("ru"));
   for (const char* v : {"en", "es", "fr", "it"}) EXPECT_FALSE(masa::speech::is_evaluation_voice(v)) << v;
   EXPECT_GT(corpus.prompt_files("ru").size(), 400u);
 }
 
+TEST(SpeechCorpus, NeverUsesTheLanguageLinks) {
+  // A root with only an "en" folder (what the recommended package's link looks like) has no voice.
+  TempDir root, cache;
+  fs::create_directories(root.path / "en");
+  fs::copy_file(en_dir() / "hello-world.g722", root.path / "en" / "hello-world.g722");
+  CorpusOptions o;
+  o.sounds_root = root.path;
+  o.klettres_root.clear();
+  o.ktuberling_root.clear();
+  o.cache_dir = cache.path;
+  EXPECT_THAT(error_of([&] { SpeechCorpus c(o); }), HasSubstr("no voices found"));
+}
+
+TEST(SpeechCorpus, DecodesKlettresAndKtuberlingAt16kHz) {
+  SpeechCorpus corpus(real_options());
+  for (const char* v : {"klettres-de", "ktuberling-de"}) {
+    const auto infos = corpus.prompts(v);
+    ASSERT_GT(infos.size(), 20u) << v;
+    const auto x = corpus.load_prompt(v, 0);
+    EXPECT_EQ(x.size(), static_cast<size_t>(std::llround(infos[0].duration_s * 16000))) << v;
+    EXPECT_NEAR(masa::speech::active_level_db(x, 16000), masa::speech::kActiveLevelDb, 1.0) << v;
+    EXPECT_GT(corpus.total_hours(v), 0.005) << v;
+  }
+  // decode_file reads non-G.722 files through libsndfile at 16 kHz.
+  const auto info = corpus.prompts("klettres-de").front();
+  const auto raw = SpeechCorpus::decode_file(info.file);
+  const double seconds = static_cast<double>(raw.size()) / masa::speech::kCorpusRate;
+  EXPECT_GE(seconds, info.duration_s - 1e-3);
+  EXPECT_LT(seconds, 10.0);
+}
+
+TEST(SpeechCorpus, HeldOutVoicesAreRefusedForTraining) {
+  SpeechCorpus corpus(real_options());
+  for (const char* v : {"ru", "klettres-ru", "ktuberling-ru"}) {
+    EXPECT_THAT(error_of([&] { corpus.make_training_stream(v, 1.0, 16000, 1, PromptSubset::train); }),
+                HasSubstr("held out for evaluation"))
+        << v;
+    EXPECT_THAT(error_of([&] { corpus.make_training_stream(v, 1.0, 16000, 1, PromptSubset::validation); }),
+                HasSubstr("held out for evaluation"))
+        << v;
+  }
+  const std::string val = masa::speech::kValidationVoice;
+  EXPECT_THAT(error_of([&] { corpus.make_training_stream(val, 1.0, 16000, 1, PromptSubset::train); }),
+              HasSubstr("held out for validation"));
+  // Its validation subset is the whole voice.
+  EXPECT_EQ(corpus.make_training_stream(val, 2.0, 16000, 1, PromptSubset::validation).samples.size(), 32000u);
+  for (const auto& p : corpus.prompts(val)) EXPECT_TRUE(p.validation) << p.name;
+}
+
+TEST(SpeechCorpus, MissingVoiceNamesItsPackage) {
+  FakeRoot fake;
+  SpeechCorpus corpus(fake.options());
+  EXPECT_THAT(error_of([&] { corpus.prepare("klettres-de"); }), HasSubstr("apt-get install klettres-data"));
+  EXPECT_THAT(error_of([&] { corpus.prepare("ktuberling-de"); }), HasSubstr("apt-get install ktuberling-data"));
+  EXPECT_THAT(error_of([&] { corpus.prepare("it"); }), HasSubstr("apt-get install asterisk-core-sounds-it-g722"));
+}
+
 TEST(SpeechCorpus, DecodesAPromptAt16kHz) {
-  const fs::path f = kSounds / "en" / "hello-world.g722";
+  const fs::path f = en_dir() / "hello-world.g722";
   const auto x = SpeechCorpus::decode_file(f);
   // G.722 at 64 kbit/s: two 16 kHz samples per byte.
   EXPECT_EQ(x.size(), 2 * fs::file_size(f));
@@ -111,7 +198,7 @@ TEST(SpeechCorpus, LeavesOutTonesBeepsAndSilence) {
   FakeRoot fake;
   SpeechCorpus corpus(fake.options());
   std::vector<std::string> names;
-  for (const auto& p : corpus.prompt_files("en")) names.push_back(p.lexically_relative(fake.root.path / "en").string());
+  for (const auto& p : corpus.prompt_files("en")) names.push_back(p.lexically_relative(fake.root.path / folder_of("en")).string());
   EXPECT_THAT(names, ::testing::UnorderedElementsAre("hello-world.g722", "goodbye.g722", "vm-intro.g722",
                                                      "digits/1.g722", "digits/7.g722", "conf-getpin.g722"));
 }
@@ -225,7 +312,7 @@ TEST(SpeechCorpus, StaleOrDamagedCacheIsRebuilt) {
   FakeRoot fake;
   { SpeechCorpus(fake.options()).prepare("en"); }
   // A prompt added to the package: the cache no longer matches.
-  fs::copy_file(kSounds / "en" / "digits/9.g722", fake.root.path / "en" / "digits/9.g722");
+  fs::copy_file(en_dir() / "digits/9.g722", fake.root.path / folder_of("en") / "digits/9.g722");
   {
     SpeechCorpus corpus(fake.options());
     corpus.prepare("en");
@@ -253,11 +340,14 @@ TEST(SpeechCorpus, MissingPackagesNameThem) {
   TempDir empty;
   CorpusOptions o;
   o.sounds_root = empty.path;
+  o.klettres_root = empty.path / "klettres";
+  o.ktuberling_root = empty.path / "ktuberling";
   const std::string msg = error_of([&] { SpeechCorpus c(o); });
   EXPECT_THAT(msg, HasSubstr("no voices found under " + empty.path.string()));
   for (const char* v : {"en", "es", "fr", "it", "ru"}) {
     EXPECT_THAT(msg, HasSubstr(std::string("asterisk-core-sounds-") + v + "-g722"));
   }
+  EXPECT_THAT(msg, HasSubstr("klettres-data ktuberling-data"));
   o.sounds_root = empty.path / "does-not-exist";
   EXPECT_THAT(error_of([&] { SpeechCorpus c(o); }), HasSubstr("install the Debian packages"));
 }

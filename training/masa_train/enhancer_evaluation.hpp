@@ -1,7 +1,9 @@
 #pragma once
 // Scores a trained enhancer the way the agents run it: the project's engine (not libtorch) on
-// consecutive 0.512-s blocks with no state carried between them, on beamformer output steered
-// at the target, against the target's reverberant image. Reports SI-SDR and STOI in and out.
+// beamformer output steered at the target, against the target's reverberant image. Demucs runs
+// on consecutive blocks with no state carried between them (the reference's way); LstmMask
+// streams in chunks of `block` samples with its state carried, its latency removed. Reports
+// SI-SDR and STOI in and out, overall and by scene kind (speech interferers 0, 1, 2; urban).
 #include <filesystem>
 #include <vector>
 
@@ -14,14 +16,16 @@ namespace masa::training {
 struct EnhancerEvaluationOptions {
   std::filesystem::path model;  // demucs or demucsmix safetensors
   int block = 8192;             // samples per model call (the agents' input_length 0.512 s)
+  float dry = 0.0f;             // output = dry·input + (1 − dry)·estimate, as the agents' parameter
 };
 
 // Runs the model over every example; the examples must carry the interference beam for demucsmix.
 // Returns per-example rows and the means (and the improvement) under "mean".
 nlohmann::json evaluate_enhancer(const EnhancerEvaluationOptions& options, const std::vector<TrainingExample>& set);
 
-// The engine's enhancement of one example, in blocks (empty interference for demucs).
+// The engine's enhancement of one example, in blocks (empty interference for mono models),
+// aligned with the input.
 std::vector<float> enhance_blocks(const std::filesystem::path& model, const std::vector<float>& target,
-                                  const std::vector<float>& interference, int block);
+                                  const std::vector<float>& interference, int block, float dry = 0.0f);
 
 }  // namespace masa::training

@@ -7,8 +7,10 @@
 #include <stdexcept>
 
 #include "demucs_torch.hpp"
+#include "lstm_mask_torch.hpp"
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/nn/safetensors.hpp"
+#include "masa/speech_corpus/speech_corpus.hpp"
 
 namespace masa::training {
 
@@ -19,11 +21,17 @@ void check(bool ok, const std::string& what) {
 }
 
 void validate(const EnhancerTrainingOptions& o) {
-  check(o.arch == enhancement::kArchDemucs || o.arch == enhancement::kArchDemucsMix,
-        "arch: expected demucs or demucsmix, got '" + o.arch + "'");
-  o.model.validate();
-  check(o.model.chin == 1 && o.model.chout == 1, "model: the agents need a mono model (chin = chout = 1)");
-  check(o.model.sample_rate == kModelRate, "model: sample_rate must be 16000");
+  check(o.arch == enhancement::kArchDemucs || o.arch == enhancement::kArchDemucsMix || is_mask_arch(o.arch),
+        "arch: expected demucs, demucsmix, lstmmask or lstmmaskmix, got '" + o.arch + "'");
+  if (is_mask_arch(o.arch)) {
+    o.mask.validate();
+    check(o.mask.inputs == (is_mix_arch(o.arch) ? 2 : 1), "mask: inputs must be 2 for lstmmaskmix, 1 for lstmmask");
+    check(o.mask.sample_rate == kModelRate, "mask: sample_rate must be 16000");
+  } else {
+    o.model.validate();
+    check(o.model.chin == 1 && o.model.chout == 1, "model: the agents need a mono model (chin = chout = 1)");
+    check(o.model.sample_rate == kModelRate, "model: sample_rate must be 16000");
+  }
   check(o.batch >= 1, "batch: must be at least 1");
   check(o.segment_s >= 0.1 && o.segment_s < o.examples.scene.duration_s,
         "segment: must be at least 0.1 s and shorter than the example duration");
@@ -34,9 +42,28 @@ void validate(const EnhancerTrainingOptions& o) {
   check(o.validation_examples >= 1, "validation examples: at least 1");
   for (const auto& v : o.examples.scene.voices)
     check(v != "ru", "voices: ru is held out for evaluation; never train on it");
-  check(o.arch == enhancement::kArchDemucs || o.examples.interference,
-        "demucsmix needs the interference beam (examples.interference)");
+  check(!is_mix_arch(o.arch) || o.examples.interference,
+        o.arch + " needs the interference beam (examples.interference)");
 }
+
+// The network being trained: a Demucs(Mix) or an LstmMask(Mix), behind one face for the loop.
+struct EnhancerNet {
+  DemucsTorch demucs{nullptr};
+  LstmMaskTorch mask{nullptr};
+  explicit EnhancerNet(const EnhancerTrainingOptions& o) {
+    if (is_mask_arch(o.arch)) {
+      mask = LstmMaskTorch(o.mask);
+    } else {
+      demucs = DemucsTorch(o.model, o.arch);
+      demucs->rescale_convs(o.model.rescale);
+    }
+  }
+  torch::nn::Module& module() {
+    if (mask.is_empty()) return *demucs;
+    return *mask;
+  }
+  std::map<std::string, nn::Tensor> state() const { return mask.is_empty() ? demucs->state() : mask->state(); }
+};
 
 torch::Tensor to_tensor(const float* x, int64_t n) {
   return torch::from_blob(const_cast<float*>(x), {n}, torch::kFloat32).clone();
@@ -58,7 +85,7 @@ struct Batch {
 
 Batch draw_batch(const EnhancerTrainingOptions& o, const ExamplePool& pool, int64_t step, int64_t seg) {
   std::mt19937_64 rng(derive_seed(o.seed, 3, static_cast<uint64_t>(step)));
-  const bool mix = o.arch == enhancement::kArchDemucsMix;
+  const bool mix = is_mix_arch(o.arch);
   std::vector<torch::Tensor> ms, qs, cs;
   for (int b = 0; b < o.batch; ++b) {
     const TrainingExample* ex = nullptr;
@@ -104,28 +131,33 @@ struct Losses {
 // is exactly the input and the model only has to take away, never to re-scale (the reference
 // trains on clean at gain 1 with the input rebuilt as noise + clean; here that rebuilt input
 // differed from real beams enough that validation on real beams lost 4 dB).
-Losses compute_loss(DemucsTorch& model, const EnhancerTrainingOptions& o, const torch::Tensor& m,
+Losses compute_loss(EnhancerNet& model, const EnhancerTrainingOptions& o, const torch::Tensor& m,
                     const torch::Tensor& q, const torch::Tensor& clean) {
   const auto parts = split_beam(m, clean);
-  if (o.arch == enhancement::kArchDemucs) {
-    auto y = model->forward(m);
+  if (!model.mask.is_empty()) {
+    // The mask models only take away from the beam: their one output is the speech part.
+    auto y = is_mix_arch(o.arch) ? model.mask->forward(m, q) : model.mask->forward(m);
     return {enhancer_loss(y, parts.speech, o.loss), y};
   }
-  auto [s_hat, n_hat] = model->forward_mix(m, q);
+  if (o.arch == enhancement::kArchDemucs) {
+    auto y = model.demucs->forward(m);
+    return {enhancer_loss(y, parts.speech, o.loss), y};
+  }
+  auto [s_hat, n_hat] = model.demucs->forward_mix(m, q);
   return {enhancer_loss(s_hat, parts.speech, o.loss) + enhancer_loss(n_hat, parts.noise, o.loss), s_hat};
 }
 
-nlohmann::json run_validation(DemucsTorch& model, const EnhancerTrainingOptions& o,
+nlohmann::json run_validation(EnhancerNet& model, const EnhancerTrainingOptions& o,
                               const std::vector<TrainingExample>& set) {
   torch::NoGradGuard ng;
-  model->eval();
+  model.module().eval();
   double loss = 0, sdr_in = 0, sdr_out = 0;
   for (const auto& ex : set) {
     const auto n = static_cast<int64_t>(ex.clean.size());
     const auto m = to_tensor(ex.target_beam.data(), n).view({1, 1, n});
     const auto c = to_tensor(ex.clean.data(), n).view({1, 1, n});
     torch::Tensor q;
-    if (o.arch == enhancement::kArchDemucsMix) q = to_tensor(ex.interference_beam.data(), n).view({1, 1, n});
+    if (is_mix_arch(o.arch)) q = to_tensor(ex.interference_beam.data(), n).view({1, 1, n});
     const auto l = compute_loss(model, o, m, q, c);
     loss += l.total.item<double>();
     const auto y = l.speech_estimate.contiguous();
@@ -133,15 +165,22 @@ nlohmann::json run_validation(DemucsTorch& model, const EnhancerTrainingOptions&
     sdr_out += metrics::si_sdr(std::span<const float>(ex.clean),
                                std::span<const float>(y.data_ptr<float>(), static_cast<size_t>(n)));
   }
-  model->train();
+  model.module().train();
   const auto k = static_cast<double>(set.size());
   return {{"loss", loss / k}, {"si_sdr_in_db", sdr_in / k}, {"si_sdr_out_db", sdr_out / k}};
 }
 
 }  // namespace
 
+bool is_mix_arch(const std::string& arch) {
+  return arch == enhancement::kArchDemucsMix || arch == enhancement::kArchLstmMaskMix;
+}
+bool is_mask_arch(const std::string& arch) {
+  return arch == enhancement::kArchLstmMask || arch == enhancement::kArchLstmMaskMix;
+}
+
 std::map<std::string, std::string> enhancer_metadata(const EnhancerTrainingOptions& o, int64_t step) {
-  auto meta = o.model.to_metadata();
+  auto meta = is_mask_arch(o.arch) ? o.mask.to_metadata() : o.model.to_metadata();
   meta["architecture"] = o.arch;
   meta["trained_by"] = "masa-train";
   meta["training_seed"] = std::to_string(o.seed);
@@ -153,9 +192,8 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
   validate(o);
   torch::set_num_threads(o.threads);
   torch::manual_seed(static_cast<uint64_t>(o.seed));
-  DemucsTorch model(o.model, o.arch);
-  model->rescale_convs(o.model.rescale);
-  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  EnhancerNet model(o);
+  torch::optim::Adam optimizer(model.module().parameters(), torch::optim::AdamOptions(o.learning_rate));
 
   TrainingRun run(o.out);
   EnhancerTrainingResult r;
@@ -164,7 +202,8 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
   if (run.resuming(o.resume)) {
     if (run.read_state().value("arch", "") != o.arch)
       throw std::invalid_argument("the checkpoint is of another architecture");
-    const auto st = run.load_checkpoint(model, optimizer);
+    const auto st = model.mask.is_empty() ? run.load_checkpoint(model.demucs, optimizer)
+                                          : run.load_checkpoint(model.mask, optimizer);
     r.steps = st.at("step");
     earlier_s = st.at("wall_s");
     r.audio_s = st.at("audio_s");
@@ -179,6 +218,10 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
   std::fflush(stdout);
   ExampleOptions val_examples = o.examples;
   val_examples.scene.speech_subset = "validation";
+  // Validation also hears the held-out validation talker (its whole voice), when installed.
+  const auto installed = speech::SpeechCorpus().voices();
+  if (std::find(installed.begin(), installed.end(), speech::kValidationVoice) != installed.end())
+    val_examples.scene.voices.push_back(speech::kValidationVoice);
   const auto validation = render_examples(val_examples, o.seed, 2, o.validation_examples, o.pool.threads, providers);
   PoolOptions po = o.pool;
   po.seed = o.seed;
@@ -204,7 +247,11 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
                          {"best_validation", r.best_validation},
                          {"last_validation", val},
                          {"examples_rendered", pool.rendered()}};
-    run.save_checkpoint(st, model, optimizer);
+    if (model.mask.is_empty()) {
+      run.save_checkpoint(st, model.demucs, optimizer);
+    } else {
+      run.save_checkpoint(st, model.mask, optimizer);
+    }
   };
   auto validate_now = [&] {
     const auto val = run_validation(model, o, validation);
@@ -213,7 +260,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
       r.best_validation_loss = vl;
       r.best_step = r.steps;
       r.best_validation = val;
-      nn::write_safetensors(o.out / "best.safetensors", model->state(), enhancer_metadata(o, r.steps));
+      nn::write_safetensors(o.out / "best.safetensors", model.state(), enhancer_metadata(o, r.steps));
     }
     run.log({{"step", r.steps}, {"validation", val}, {"wall_s", clock.seconds()}, {"audio_s", r.audio_s}});
     std::printf("step %lld validation loss %.4f  SI-SDR %.2f -> %.2f dB  (best %.4f at step %lld)\n",
@@ -223,7 +270,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     save(val);
   };
 
-  model->train();
+  model.module().train();
   while (r.steps < o.budget.steps) {
     if (o.budget.out_of_time(clock.seconds())) {
       std::printf("time limit reached at step %lld\n", static_cast<long long>(r.steps));
@@ -234,7 +281,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     optimizer.zero_grad();
     const auto l = compute_loss(model, o, b.m, b.q, b.clean);
     l.total.backward();
-    if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), o.grad_clip);
+    if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model.module().parameters(), o.grad_clip);
     optimizer.step();
     ++r.steps;
     r.audio_s += step_audio;

@@ -8,14 +8,16 @@
 
 #include "example_pool.hpp"
 #include "masa/enhancement/demucs.hpp"
+#include "masa/enhancement/lstm_mask.hpp"
 #include "stft_loss.hpp"
 #include "training_run.hpp"
 
 namespace masa::training {
 
 struct EnhancerTrainingOptions {
-  std::string arch = enhancement::kArchDemucs;  // or kArchDemucsMix
-  enhancement::DemucsConfig model;
+  std::string arch = enhancement::kArchDemucs;  // or kArchDemucsMix, kArchLstmMask, kArchLstmMaskMix
+  enhancement::DemucsConfig model;                // demucs, demucsmix
+  enhancement::LstmMaskConfig mask;               // lstmmask, lstmmaskmix (inputs follows arch)
   ExampleOptions examples;
   PoolOptions pool;
   RunBudget budget;
@@ -43,6 +45,9 @@ struct EnhancerTrainingResult {
   int64_t best_step = 0;
   nlohmann::json best_validation;  // loss, SI-SDR in/out at the best step
 };
+
+bool is_mix_arch(const std::string& arch);   // demucsmix, lstmmaskmix: read the interference beam
+bool is_mask_arch(const std::string& arch);  // lstmmask, lstmmaskmix
 
 // Throws std::invalid_argument for bad options (the message names the option).
 EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& options, const ProviderFactory& providers);

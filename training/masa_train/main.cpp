@@ -1,6 +1,7 @@
 // masa-train: trains the project's own models on simulated scenes (specs/models.md §5.5–5.6).
 //   masa-train demucs    --out DIR [--steps N] [--time-limit MIN] [--export models/demucs-small.safetensors]
 //   masa-train demucsmix --out DIR ...
+//   masa-train lstmmask  --out DIR ...   (and lstmmaskmix: the streaming STFT-mask enhancers)
 //   masa-train eval-enhancer --model FILE [--scenes N] [--voices ru]
 // Long runs belong in the background (nohup ... &); a killed run continues with --resume.
 #include <CLI/CLI.hpp>
@@ -21,6 +22,7 @@
 #include "quality_training.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/scene_signals/signal_provider.hpp"
+#include "masa/speech_corpus/speech_corpus.hpp"
 #include "training_run.hpp"
 
 namespace fs = std::filesystem;
@@ -58,7 +60,7 @@ std::vector<std::string> split(const std::string& s) {
 // Scene and beamformer choices shared by every command.
 struct SceneArgs {
   std::string arrays = "aira3,testbench,8soundusb_carboard";
-  std::string voices = "en,es,fr,it";
+  std::string voices = "all";
   std::string methods = "phase";
   double duration_s = 6.0;
   double min_error = 0.0, max_error = 0.0;
@@ -66,7 +68,9 @@ struct SceneArgs {
   void add(CLI::App& app) {
     app.add_option("--arrays", arrays, "arrays to simulate (names or YAML paths), one drawn per scene")
         ->capture_default_str();
-    app.add_option("--voices", voices, "speech voices (training: never ru)")->capture_default_str();
+    app.add_option("--voices", voices,
+                   "speech voices, or 'all': every installed training voice (training: never a held-out one)")
+        ->capture_default_str();
     app.add_option("--methods", methods, "beamformers: phase, mvdr (one drawn per scene)")->capture_default_str();
     app.add_option("--duration", duration_s, "seconds per simulated scene")->capture_default_str();
     app.add_option("--min-steering-error", min_error, "smallest |steering error| (degrees)")->capture_default_str();
@@ -76,7 +80,7 @@ struct SceneArgs {
     ExampleOptions e;
     const fs::path data = rt::default_data_dir();
     for (const auto& a : split(arrays)) e.arrays.push_back(rt::load_array(a, data));
-    e.scene.voices = split(voices);
+    e.scene.voices = voices == "all" ? speech::SpeechCorpus().training_voices() : split(voices);
     e.scene.duration_s = duration_s;
     e.min_steering_error_deg = min_error;
     e.max_steering_error_deg = max_error;
@@ -118,8 +122,13 @@ void finish_run(const std::string& out, const std::string& export_to, const nloh
   std::printf("exported %s and %s\n", dest.c_str(), side.c_str());
 }
 
-ProviderFactory providers() {
-  return [] { return scene_signals::make_signal_provider({}); };
+// speed_perturbation: see scene_signals::SignalOptions (training scenes only).
+ProviderFactory providers(double speed_perturbation = 0.0) {
+  return [speed_perturbation] {
+    scene_signals::SignalOptions so;
+    so.speed_perturbation = speed_perturbation;
+    return scene_signals::make_signal_provider(so);
+  };
 }
 
 struct EnhancerArgs {
@@ -128,6 +137,7 @@ struct EnhancerArgs {
   std::string out, export_to;
   int hidden = 16, depth = 4, resample = 1, lstm_layers = 2;
   size_t pool = 128;
+  double speed_perturbation = 0.0;
 
   void add(CLI::App& app) {
     add_run_options(app, out, export_to, o.budget, o.resume, o.seed, o.threads);
@@ -148,6 +158,14 @@ struct EnhancerArgs {
         ->capture_default_str();
     app.add_option("--log-every", o.log_every, "steps between progress lines")->capture_default_str();
     app.add_option("--stft-factor", o.loss.factor_sc, "factor of both MR-STFT terms")->capture_default_str();
+    app.add_option("--si-sdr-factor", o.loss.factor_si_sdr, "weight of -SI-SDR/10 dB in the loss")
+        ->capture_default_str();
+    app.add_option("--speed-perturbation", speed_perturbation,
+                   "training talkers played up to this fraction faster or slower (0 = off)")
+        ->capture_default_str();
+    app.add_option("--n-fft", o.mask.n_fft, "lstmmask: frame length (hop = half)")->capture_default_str();
+    app.add_option("--mask-hidden", o.mask.hidden, "lstmmask: LSTM width")->capture_default_str();
+    app.add_option("--mask-layers", o.mask.layers, "lstmmask: LSTM layers")->capture_default_str();
     scene.add(app);
   }
 };
@@ -162,12 +180,13 @@ int run_enhancer(const std::string& arch, EnhancerArgs& a, const std::string& cm
   o.model.lstm_layers = a.lstm_layers;
   o.loss.factor_mag = o.loss.factor_sc;
   o.pool.size = a.pool;
-  o.examples = a.scene.build(arch == enhancement::kArchDemucsMix);
+  o.mask.inputs = is_mix_arch(arch) ? 2 : 1;
+  o.examples = a.scene.build(is_mix_arch(arch));
   o.examples.scene.duration_s = a.scene.duration_s;
-  const auto r = train_enhancer(o, providers());
+  const auto r = train_enhancer(o, providers(a.speed_perturbation));
   nlohmann::json card = {{"command", cmd},
                          {"architecture", arch},
-                         {"config", o.model.to_metadata()},
+                         {"config", is_mask_arch(arch) ? o.mask.to_metadata() : o.model.to_metadata()},
                          {"seed", o.seed},
                          {"steps", r.steps},
                          {"batch", o.batch},
@@ -184,6 +203,8 @@ int run_enhancer(const std::string& arch, EnhancerArgs& a, const std::string& cm
                            {"beamformers", a.scene.methods},
                            {"scene_duration_s", a.scene.duration_s},
                            {"steering_error_deg", {a.scene.min_error, a.scene.max_error}},
+                           {"voices", o.examples.scene.voices},
+                           {"speed_perturbation", a.speed_perturbation},
                            {"target", "the target's reverberant image at the reference mic, 16 kHz"}}}};
   std::printf("done: %lld steps, %s, %.2f h of audio; best validation at step %lld\n",
               static_cast<long long>(r.steps), clock_text(r.wall_s).c_str(), r.audio_s / 3600.0,
@@ -257,11 +278,15 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const std::string cmd = command_line(argc, argv);
 
-  EnhancerArgs demucs_args, mix_args;
+  EnhancerArgs demucs_args, mix_args, mask_args, maskmix_args;
   auto* demucs = app.add_subcommand("demucs", "train the demucs enhancer on beamformer output");
   demucs_args.add(*demucs);
   auto* mix = app.add_subcommand("demucsmix", "train demucsmix (target + interference beams, two decoders)");
   mix_args.add(*mix);
+  auto* mask = app.add_subcommand("lstmmask", "train the streaming STFT-mask enhancer on beamformer output");
+  mask_args.add(*mask);
+  auto* maskmix = app.add_subcommand("lstmmaskmix", "train lstmmaskmix (gains from target + interference beams)");
+  maskmix_args.add(*maskmix);
 
   std::string model, eval_out;
   SceneArgs eval_scene;
@@ -269,12 +294,14 @@ int main(int argc, char** argv) {
   size_t eval_scenes = 24;
   uint64_t eval_seed = 77;
   int eval_block = 8192;
+  float eval_dry = 0.0f;
   auto* eval = app.add_subcommand("eval-enhancer", "score an enhancer with the engine on held-out scenes");
   eval->add_option("--model", model, "safetensors file")->required()->check(CLI::ExistingFile);
   eval->add_option("--scenes", eval_scenes, "scenes to evaluate on")->capture_default_str();
   eval->add_option("--seed", eval_seed, "seed of the evaluation scenes")->capture_default_str();
   eval->add_option("--block", eval_block, "samples per model call")->capture_default_str();
   eval->add_option("--json", eval_out, "write the per-scene results here");
+  eval->add_option("--dry", eval_dry, "output = dry*input + (1-dry)*estimate")->capture_default_str();
   eval_scene.duration_s = 10.0;
   eval_scene.add(*eval);
 
@@ -314,6 +341,8 @@ int main(int argc, char** argv) {
   try {
     if (*demucs) return run_enhancer(enhancement::kArchDemucs, demucs_args, cmd);
     if (*mix) return run_enhancer(enhancement::kArchDemucsMix, mix_args, cmd);
+    if (*mask) return run_enhancer(enhancement::kArchLstmMask, mask_args, cmd);
+    if (*maskmix) return run_enhancer(enhancement::kArchLstmMaskMix, maskmix_args, cmd);
     if (*qe) return run_quality(qe_args, cmd);
     if (*eval_qe) {
       QualityDatasetOptions d;
@@ -342,16 +371,19 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*eval) {
-      const bool is_mix = nn::SafeTensors::load(model).meta("architecture") == enhancement::kArchDemucsMix;
+      const bool is_mix = is_mix_arch(nn::SafeTensors::load(model).meta("architecture"));
       const auto examples = eval_scene.build(is_mix);
       // Stream 4: evaluation scenes never overlap the training (1) or validation (2) streams.
       const auto set = render_examples(examples, eval_seed, 4, eval_scenes, 2, providers());
-      const auto result = evaluate_enhancer({model, eval_block}, set);
+      const auto result = evaluate_enhancer({model, eval_block, eval_dry}, set);
       const auto& m = result.at("mean");
       std::printf("%s on %zu scenes (%s): SI-SDR %.2f -> %.2f dB (%+.2f), STOI %.3f -> %.3f (%+.3f)\n", model.c_str(),
                   set.size(), eval_scene.voices.c_str(), m.at("si_sdr_in_db").get<double>(),
                   m.at("si_sdr_out_db").get<double>(), m.at("si_sdr_gain_db").get<double>(),
                   m.at("stoi_in").get<double>(), m.at("stoi_out").get<double>(), m.at("stoi_gain").get<double>());
+      for (const auto& [kind, k] : result.at("by_kind").items())
+        std::printf("  %-8s %2d scenes: SI-SDR %+.2f dB, STOI %+.3f\n", kind.c_str(), k.at("examples").get<int>(),
+                    k.at("si_sdr_gain_db").get<double>(), k.at("stoi_gain").get<double>());
       if (!eval_out.empty()) TrainingRun::write_json(eval_out, result);
       return 0;
     }

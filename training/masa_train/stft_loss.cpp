@@ -38,7 +38,18 @@ torch::Tensor enhancer_loss(const torch::Tensor& estimate, const torch::Tensor& 
                             const EnhancerLossWeights& w) {
   const auto stft = multi_resolution_stft_loss(estimate, reference);
   const auto level = reference.std(-1, /*unbiased=*/false, /*keepdim=*/true) + 1e-4;
-  return torch::l1_loss(estimate / level, reference / level) + w.factor_sc * stft.sc + w.factor_mag * stft.mag;
+  auto loss = torch::l1_loss(estimate / level, reference / level) + w.factor_sc * stft.sc + w.factor_mag * stft.mag;
+  if (w.factor_si_sdr != 0.0) loss = loss - w.factor_si_sdr * si_sdr_db(estimate, reference).mean() / 10.0;
+  return loss;
+}
+
+torch::Tensor si_sdr_db(const torch::Tensor& estimate, const torch::Tensor& reference) {
+  const auto x = estimate.reshape({-1, estimate.size(-1)});
+  const auto s = reference.reshape({-1, reference.size(-1)});
+  const auto a = (x * s).sum(-1, true) / ((s * s).sum(-1, true) + 1e-8);
+  const auto target = a * s;
+  const auto err = x - target;
+  return 10.0 * torch::log10((target.square().sum(-1) + 1e-8) / (err.square().sum(-1) + 1e-8));
 }
 
 }  // namespace masa::training

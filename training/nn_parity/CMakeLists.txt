@@ -2,7 +2,7 @@
 # check the engine (parity test), to write checkpoints in torch's own format for the converter
 # test, and to benchmark libtorch against the engine. Built only when libtorch is found
 # (training/CMakeLists.txt returns early otherwise).
-add_library(masa_demucs_torch STATIC demucs_torch.cpp)
+add_library(masa_demucs_torch STATIC demucs_torch.cpp lstm_mask_torch.cpp)
 target_include_directories(masa_demucs_torch PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(masa_demucs_torch PRIVATE ${MASA_WARNINGS})
 target_link_libraries(masa_demucs_torch PUBLIC masa::enhancement ${TORCH_LIBRARIES})
@@ -15,7 +15,7 @@ target_link_libraries(masa-demucs-torch-checkpoint PRIVATE masa_demucs_torch)
 
 if(MASA_BUILD_TESTS)
   masa_test(demucs_torch_parity_tests
-    SOURCES parity_test.cpp
+    SOURCES parity_test.cpp lstm_mask_parity_test.cpp
     DEPS masa_demucs_torch
     # One label only: masa_test forwards LABELS through gtest_discover_tests' PROPERTIES, where a
     # second list item would be read as a property name. These tests need libtorch and take

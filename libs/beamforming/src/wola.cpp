@@ -2,6 +2,10 @@
 
 #include <fftw3.h>
 
+#include <mutex>
+
+#include "masa/dsp/real_fft.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -21,6 +25,7 @@ std::vector<float> sqrt_hann(int length) {
 WolaAnalysis::~WolaAnalysis() { release(); }
 
 void WolaAnalysis::release() {
+  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
   if (plan_ != nullptr) fftwf_destroy_plan(static_cast<fftwf_plan>(plan_));
   if (frame_ != nullptr) fftwf_free(frame_);
   if (spectra_ != nullptr) fftwf_free(spectra_);
@@ -50,7 +55,10 @@ void WolaAnalysis::configure(int channels, int hop, int max_shift) {
   if (frame_ == nullptr || spectra_ == nullptr || scratch_ == nullptr) throw std::bad_alloc();
   // FFTW_ESTIMATE: the plan (and so every output bit) does not depend on timing measurements,
   // which keeps offline runs bit-identical.
-  plan_ = fftwf_plan_dft_r2c_1d(L, frame_, reinterpret_cast<fftwf_complex*>(scratch_), FFTW_ESTIMATE);
+  {
+    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
+    plan_ = fftwf_plan_dft_r2c_1d(L, frame_, reinterpret_cast<fftwf_complex*>(scratch_), FFTW_ESTIMATE);
+  }
   if (plan_ == nullptr) throw std::runtime_error("wola analysis: FFTW could not plan");
   reset();
 }
@@ -99,6 +107,7 @@ void WolaAnalysis::push(std::span<const float* const> channels) {
 WolaSynthesis::~WolaSynthesis() { release(); }
 
 void WolaSynthesis::release() {
+  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
   if (plan_ != nullptr) fftwf_destroy_plan(static_cast<fftwf_plan>(plan_));
   if (frame_ != nullptr) fftwf_free(frame_);
   if (spectrum_ != nullptr) fftwf_free(spectrum_);
@@ -119,7 +128,10 @@ void WolaSynthesis::configure(int hop) {
   frame_ = static_cast<float*>(fftwf_malloc(sizeof(float) * static_cast<size_t>(L)));
   spectrum_ = static_cast<std::complex<float>*>(fftwf_malloc(sizeof(fftwf_complex) * static_cast<size_t>(bins_)));
   if (frame_ == nullptr || spectrum_ == nullptr) throw std::bad_alloc();
-  plan_ = fftwf_plan_dft_c2r_1d(L, reinterpret_cast<fftwf_complex*>(spectrum_), frame_, FFTW_ESTIMATE);
+  {
+    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
+    plan_ = fftwf_plan_dft_c2r_1d(L, reinterpret_cast<fftwf_complex*>(spectrum_), frame_, FFTW_ESTIMATE);
+  }
   if (plan_ == nullptr) throw std::runtime_error("wola synthesis: FFTW could not plan");
   reset();
 }

@@ -2,6 +2,10 @@
 
 #include <fftw3.h>
 
+#include <mutex>
+
+#include "masa/dsp/real_fft.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -76,6 +80,7 @@ AudioToMfcc::AudioToMfcc() = default;
 AudioToMfcc::~AudioToMfcc() { release(); }
 
 void AudioToMfcc::release() {
+  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
   if (plan_) fftwf_destroy_plan(static_cast<fftwf_plan>(plan_));
   if (fft_in_) fftwf_free(fft_in_);
   if (fft_out_) fftwf_free(fft_out_);
@@ -108,7 +113,10 @@ void AudioToMfcc::configure(const MfccParams& p, size_t signal_samples) {
   power_.assign(bins, 0.0f);
   fft_in_ = static_cast<float*>(fftwf_malloc(sizeof(float) * n));
   fft_out_ = fftwf_malloc(sizeof(fftwf_complex) * bins);
-  plan_ = fftwf_plan_dft_r2c_1d(p.n_fft, fft_in_, static_cast<fftwf_complex*>(fft_out_), FFTW_ESTIMATE);
+  {
+    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
+    plan_ = fftwf_plan_dft_r2c_1d(p.n_fft, fft_in_, static_cast<fftwf_complex*>(fft_out_), FFTW_ESTIMATE);
+  }
   if (!fft_in_ || !fft_out_ || !plan_) throw std::runtime_error("MFCC: FFTW could not plan a " + std::to_string(n) + "-point FFT");
 }
 

@@ -2,6 +2,10 @@
 
 #include <fftw3.h>
 
+#include <mutex>
+
+#include "masa/dsp/real_fft.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -13,6 +17,7 @@ PowerSpectrumAverager::PowerSpectrumAverager() = default;
 PowerSpectrumAverager::~PowerSpectrumAverager() { release(); }
 
 void PowerSpectrumAverager::release() {
+  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
   if (plan_) fftwf_destroy_plan(static_cast<fftwf_plan>(plan_));
   if (in_) fftwf_free(in_);
   if (out_) fftwf_free(out_);
@@ -34,6 +39,7 @@ void PowerSpectrumAverager::configure(int n_fft, int sample_rate) {
     window_[i] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n)));
   in_ = static_cast<float*>(fftwf_malloc(sizeof(float) * n));
   out_ = fftwf_malloc(sizeof(fftwf_complex) * bins);
+  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
   plan_ = fftwf_plan_dft_r2c_1d(n_fft, in_, static_cast<fftwf_complex*>(out_), FFTW_ESTIMATE);
 }
 

@@ -2,6 +2,10 @@
 
 #include <fftw3.h>
 
+#include <mutex>
+
+#include "masa/dsp/real_fft.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -37,11 +41,13 @@ class FftConvolver {
     b_ = fftwf_alloc_real(n);
     A_ = fftwf_alloc_complex(n / 2 + 1);
     B_ = fftwf_alloc_complex(n / 2 + 1);
+    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
     fa_ = fftwf_plan_dft_r2c_1d(static_cast<int>(n), a_, A_, FFTW_ESTIMATE);
     fb_ = fftwf_plan_dft_r2c_1d(static_cast<int>(n), b_, B_, FFTW_ESTIMATE);
     inv_ = fftwf_plan_dft_c2r_1d(static_cast<int>(n), A_, a_, FFTW_ESTIMATE);
   }
   ~FftConvolver() {
+    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
     fftwf_destroy_plan(fa_);
     fftwf_destroy_plan(fb_);
     fftwf_destroy_plan(inv_);

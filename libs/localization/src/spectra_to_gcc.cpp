@@ -2,6 +2,10 @@
 
 #include <fftw3.h>
 
+#include <mutex>
+
+#include "masa/dsp/real_fft.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -12,6 +16,7 @@ namespace masa::localization {
 GccPhat::~GccPhat() { release(); }
 
 void GccPhat::release() {
+  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
   if (forward_) fftwf_destroy_plan(static_cast<fftwf_plan>(forward_));
   if (inverse_) fftwf_destroy_plan(static_cast<fftwf_plan>(inverse_));
   fftwf_free(time_);
@@ -67,8 +72,11 @@ void GccPhat::configure(const GccParams& params, int channels, std::vector<MicPa
   spectrum_ = fftwf_alloc_complex(static_cast<size_t>(nbins));
   cross_ = fftwf_alloc_complex(static_cast<size_t>(nbins));
   if (!time_ || !xcorr_ || !spectrum_ || !cross_) throw std::bad_alloc();
-  forward_ = fftwf_plan_dft_r2c_1d(fft_size_, time_, static_cast<fftwf_complex*>(spectrum_), FFTW_ESTIMATE);
-  inverse_ = fftwf_plan_dft_c2r_1d(fft_size_, static_cast<fftwf_complex*>(cross_), xcorr_, FFTW_ESTIMATE);
+  {
+    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
+    forward_ = fftwf_plan_dft_r2c_1d(fft_size_, time_, static_cast<fftwf_complex*>(spectrum_), FFTW_ESTIMATE);
+    inverse_ = fftwf_plan_dft_c2r_1d(fft_size_, static_cast<fftwf_complex*>(cross_), xcorr_, FFTW_ESTIMATE);
+  }
   if (!forward_ || !inverse_) throw std::runtime_error("FFTW could not plan the transforms");
   band_power_ = 0.0;
 }

@@ -5,27 +5,22 @@
 #include <mutex>
 #include <new>
 
-namespace masa::metrics::detail {
+#include "masa/dsp/real_fft.hpp"
 
-namespace {
-std::mutex& planner_mutex() {
-  static std::mutex m;
-  return m;
-}
-}  // namespace
+namespace masa::metrics::detail {
 
 RealFft::RealFft(size_t n) : n_(n) {
   time_ = fftw_alloc_real(n);
   freq_ = fftw_alloc_complex(n / 2 + 1);
   if (time_ == nullptr || freq_ == nullptr) throw std::bad_alloc();
-  std::lock_guard<std::mutex> lock(planner_mutex());
+  std::lock_guard<std::mutex> lock(masa::dsp::fftw_planner_mutex());
   const int ni = static_cast<int>(n);
   fwd_ = fftw_plan_dft_r2c_1d(ni, time_, static_cast<fftw_complex*>(freq_), FFTW_ESTIMATE);
   inv_ = fftw_plan_dft_c2r_1d(ni, static_cast<fftw_complex*>(freq_), time_, FFTW_ESTIMATE);
 }
 
 RealFft::~RealFft() {
-  std::lock_guard<std::mutex> lock(planner_mutex());
+  std::lock_guard<std::mutex> lock(masa::dsp::fftw_planner_mutex());
   if (fwd_) fftw_destroy_plan(static_cast<fftw_plan>(fwd_));
   if (inv_) fftw_destroy_plan(static_cast<fftw_plan>(inv_));
   fftw_free(time_);

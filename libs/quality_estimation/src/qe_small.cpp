@@ -2,6 +2,10 @@
 
 #include <fftw3.h>
 
+#include <mutex>
+
+#include "masa/dsp/real_fft.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -141,7 +145,10 @@ struct QeSmall::Fft {
     }
     std::fill(in, in + kQeFft, 0.0f);  // the 112 samples around the 400-sample window stay zero
     // FFTW_ESTIMATE: the plan (and so every result bit) does not depend on timing measurements.
-    plan = fftwf_plan_dft_r2c_1d(kQeFft, in, out, FFTW_ESTIMATE);
+    {
+      const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
+      plan = fftwf_plan_dft_r2c_1d(kQeFft, in, out, FFTW_ESTIMATE);
+    }
     if (!plan) {
       fftwf_free(in);
       fftwf_free(out);
@@ -149,7 +156,10 @@ struct QeSmall::Fft {
     }
   }
   ~Fft() {
-    fftwf_destroy_plan(plan);
+    {
+      const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
+      fftwf_destroy_plan(plan);
+    }
     fftwf_free(in);
     fftwf_free(out);
   }

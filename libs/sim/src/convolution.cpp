@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "fft.hpp"
+#include "masa/dsp/real_fft.hpp"
 
 namespace masa::sim {
 
-using detail::RealFft;
+using dsp::RealFft;
 
 namespace {
 
@@ -44,8 +44,8 @@ std::vector<std::vector<float>> convolve(std::span<const float> x, const std::ve
   const size_t l = max_length(responses);
   if (x.empty() || l == 0 || out_length == 0) return y;
   // Overlap-add with blocks about three response lengths long (or one block for short inputs).
-  size_t n = detail::next_pow2(std::max<size_t>(4 * l, 8192));
-  if (x.size() + l - 1 <= n) n = detail::fast_fft_size(x.size() + l - 1);
+  size_t n = dsp::next_pow2(std::max<size_t>(4 * l, 8192));
+  if (x.size() + l - 1 <= n) n = dsp::fast_fft_size(x.size() + l - 1);
   const size_t block = n - l + 1;
   RealFft fft(n);
   std::vector<std::vector<std::complex<float>>> hs;
@@ -78,7 +78,7 @@ std::vector<std::vector<float>> convolve_time_varying(std::span<const float> x, 
   std::vector<std::vector<float>> y(outputs, std::vector<float>(out_length, 0.0f));
   if (x.empty() || hop == 0 || response_length == 0 || out_length == 0) return y;
   const size_t seg = 2 * hop;
-  const size_t n = detail::next_pow2(seg + response_length - 1);
+  const size_t n = dsp::next_pow2(seg + response_length - 1);
   RealFft fft(n);
   std::vector<std::complex<float>> xs(fft.bins());
   std::vector<float> segment(seg);

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "fft.hpp"
+#include "masa/dsp/real_fft.hpp"
 #include "rng.hpp"
 
 namespace masa::sim {
@@ -33,8 +33,8 @@ std::vector<float> white_noise(size_t n, uint64_t seed) {
 
 std::vector<float> pink_noise(size_t n, int sample_rate, uint64_t seed) {
   if (n == 0) return {};
-  const size_t nf = detail::fast_fft_size(n);
-  detail::RealFft fft(nf);
+  const size_t nf = dsp::fast_fft_size(n);
+  dsp::RealFft fft(nf);
   detail::Rng rng(seed);
   for (size_t i = 0; i < nf; ++i) fft.time()[i] = static_cast<float>(rng.normal());
   fft.forward();
@@ -63,7 +63,7 @@ std::vector<std::vector<float>> impose_diffuse_coherence(const std::vector<std::
     if (ch.size() != n) throw SceneError("diffuse noise: channels differ in length");
   frame = std::max<size_t>(64, frame & ~size_t{3});
   const size_t hop = frame / 4;
-  detail::RealFft fft(frame);
+  dsp::RealFft fft(frame);
   const size_t bins = fft.bins();
 
   // The symmetric square root of the coherence matrix, per bin.
@@ -120,7 +120,7 @@ std::vector<std::vector<float>> impose_diffuse_coherence(const std::vector<std::
 }
 
 std::vector<double> estimate_coherence(std::span<const float> a, std::span<const float> b, size_t frame) {
-  detail::RealFft fft(frame);
+  dsp::RealFft fft(frame);
   const size_t bins = fft.bins();
   std::vector<std::complex<double>> sab(bins, 0.0);
   std::vector<double> saa(bins, 0.0), sbb(bins, 0.0);

@@ -52,9 +52,8 @@ SceneSpec random_scene(const RandomSceneOptions& o, uint64_t seed) {
   if (o.array.mics.empty()) throw SceneError("random scene: the array has no mics");
   if (o.voices.empty()) throw SceneError("random scene: voices: give at least one voice");
   for (const auto& v : o.voices) {
-    const auto& known = speech_voices();
-    if (std::find(known.begin(), known.end(), v) == known.end()) {
-      throw SceneError("random scene: voices: unknown voice '" + v + "' (known: en, es, fr, it, ru)");
+    if (!is_speech_voice(v)) {
+      throw SceneError("random scene: voices: unknown voice '" + v + "' (known: " + speech_voice_names() + ")");
     }
   }
   for (const auto& c : o.urban_classes) {

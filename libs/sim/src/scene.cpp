@@ -27,6 +27,21 @@ const std::vector<std::string>& speech_voices() {
   return v;
 }
 
+bool is_speech_voice(std::string_view voice) {
+  for (const auto& v : speech_voices())
+    if (voice == v) return true;
+  for (std::string_view prefix : {std::string_view("klettres-"), std::string_view("ktuberling-")}) {
+    if (voice.substr(0, prefix.size()) != prefix || voice.size() == prefix.size()) continue;
+    const auto lang = voice.substr(prefix.size());
+    return std::all_of(lang.begin(), lang.end(), [](char c) {
+      return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '@';
+    });
+  }
+  return false;
+}
+
+std::string speech_voice_names() { return "en, es, fr, it, ru, klettres-LANG, ktuberling-LANG"; }
+
 namespace {
 
 bool contains(const std::vector<std::string>& v, std::string_view s) {
@@ -228,8 +243,8 @@ void validate_scene(const SceneSpec& spec) {
       fail(who + ": unknown class '" + s.cls + "' (known: speech, " + join(urban_classes()) + ", " +
            join(test_classes()) + ")");
     }
-    if (s.cls == "speech" && !contains(speech_voices(), s.voice)) {
-      fail(who + ": unknown voice '" + s.voice + "' (known: " + join(speech_voices()) + ")");
+    if (s.cls == "speech" && !is_speech_voice(s.voice)) {
+      fail(who + ": unknown voice '" + s.voice + "' (known: " + speech_voice_names() + ")");
     }
     if (s.azimuth.empty()) fail(who + ": azimuth: expected degrees or [[t, degrees], ...] knots");
     for (size_t k = 0; k < s.azimuth.size(); ++k) {
@@ -265,8 +280,8 @@ void validate_scene(const SceneSpec& spec) {
   if (d.type == "babble") {
     if (d.babble_talkers < 1 || d.babble_talkers > 64) fail("noise.diffuse.talkers: expected 1 to 64");
     for (const auto& v : d.babble_voices)
-      if (!contains(speech_voices(), v))
-        fail("noise.diffuse.voices: unknown voice '" + v + "' (known: " + join(speech_voices()) + ")");
+      if (!is_speech_voice(v))
+        fail("noise.diffuse.voices: unknown voice '" + v + "' (known: " + speech_voice_names() + ")");
   }
   if (spec.sensor_snr_db && !std::isfinite(*spec.sensor_snr_db)) fail("noise.sensor_snr_db: expected dB");
   if (spec.speech_subset != "all" && spec.speech_subset != "train" && spec.speech_subset != "validation")

@@ -16,6 +16,7 @@
 #include <random>
 #include <sstream>
 
+#include "masa/audio_io/wav_file.hpp"
 #include "masa/dsp/resampler.hpp"
 #include "masa/speech_corpus/prompt_processing.hpp"
 
@@ -28,7 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bump when the decoding or the prompt processing changes: every cache is then rebuilt.
-constexpr uint32_t kCacheFormat = 1;
+constexpr uint32_t kCacheFormat = 2;
 constexpr char kCacheMagic[8] = {'M', 'A', 'S', 'A', 'S', 'P', 'C', '1'};
 // Inputs per ffmpeg process: each input gets its own decoder (G.722 is ADPCM, so decoding the
 // files as one byte stream would carry the predictor state across prompts).
@@ -159,6 +160,18 @@ std::vector<float> decode_batch(const std::vector<fs::path>& files, const std::s
                                                                         std::to_string(files.size()) + " files)");
 }
 
+// A non-G.722 recording (Ogg Vorbis, Opus, WAV) through libsndfile: the first channel, at 16 kHz.
+std::vector<float> decode_sndfile(const fs::path& file) {
+  try {
+    const audio_io::AudioData a = audio_io::read_audio(file);
+    std::vector<float> mono = a.channels == 1 ? a.samples : a.channel(0);
+    if (a.sample_rate == kCorpusRate) return mono;
+    return dsp::resample(mono, a.sample_rate, kCorpusRate);
+  } catch (const audio_io::AudioFileError& e) {
+    throw CorpusError(std::string("speech corpus: ") + e.what());
+  }
+}
+
 struct PromptRecord {
   std::string name;
   uint64_t offset = 0;  // into VoiceData::samples
@@ -206,7 +219,28 @@ const std::vector<std::string>& known_voices() {
 
 bool is_evaluation_voice(std::string_view voice) { return voice == "ru"; }
 
+bool is_validation_voice(std::string_view voice) { return voice == kValidationVoice; }
+
+namespace {
+constexpr std::string_view kKlettres = "klettres-";
+constexpr std::string_view kKtuberling = "ktuberling-";
+bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.size()) == p; }
+// The language of a voice: "ru" for ru, klettres-ru, ktuberling-ru.
+std::string_view language_of(std::string_view voice) {
+  if (starts_with(voice, kKlettres)) return voice.substr(kKlettres.size());
+  if (starts_with(voice, kKtuberling)) return voice.substr(kKtuberling.size());
+  return voice;
+}
+}  // namespace
+
+bool is_held_out_voice(std::string_view voice) {
+  const std::string_view lang = language_of(voice);
+  return lang == "ru" || starts_with(lang, "ru_") || is_validation_voice(voice);
+}
+
 std::string package_for_voice(std::string_view voice) {
+  if (starts_with(voice, kKlettres)) return "klettres-data";
+  if (starts_with(voice, kKtuberling)) return "ktuberling-data";
   return "asterisk-core-sounds-" + std::string(voice) + "-g722";
 }
 
@@ -214,6 +248,7 @@ struct SpeechCorpus::Impl {
   struct Voice {
     std::string name;
     fs::path dir;
+    bool g722 = true;  // else decoded by libsndfile
     std::vector<fs::path> files;      // sorted, excluded ones removed
     std::vector<std::string> names;   // relative to dir
     std::vector<uintmax_t> sizes;
@@ -234,9 +269,10 @@ struct SpeechCorpus::Impl {
     std::vector<std::string> installed;
     for (const auto& v : voices) installed.push_back(v.name);
     const auto& known = known_voices();
-    if (std::find(known.begin(), known.end(), name) != known.end()) {
-      throw CorpusError("speech corpus: voice '" + name + "' is not installed under " +
-                        options.sounds_root.string() + " (Debian package " + package_for_voice(name) +
+    if (std::find(known.begin(), known.end(), name) != known.end() || starts_with(name, kKlettres) ||
+        starts_with(name, kKtuberling)) {
+      throw CorpusError("speech corpus: voice '" + name + "' is not installed (Debian package " +
+                        package_for_voice(name) + ": apt-get install " + package_for_voice(name) +
                         "); installed voices: " + join(installed));
     }
     throw CorpusError("speech corpus: unknown voice '" + name + "'; installed voices: " + join(installed));
@@ -305,8 +341,33 @@ struct SpeechCorpus::Impl {
     }
   }
 
+  // Trims and normalises one decoded prompt and appends it (a prompt without speech is dropped).
+  static void add_prompt(VoiceData& d, const std::string& name, std::span<const float> pcm) {
+    const ProcessedPrompt pp = process_prompt(pcm, kCorpusRate);
+    if (pp.samples.empty()) return;
+    PromptRecord rec;
+    rec.name = name;
+    rec.offset = d.samples.size();
+    rec.length = pp.samples.size();
+    rec.segments = pp.segments;
+    d.samples.insert(d.samples.end(), pp.samples.begin(), pp.samples.end());
+    d.prompts.push_back(std::move(rec));
+  }
+
   std::unique_ptr<VoiceData> build(const Voice& v) const {
     auto d = std::make_unique<VoiceData>();
+    if (!v.g722) {
+      for (size_t i = 0; i < v.files.size(); ++i) {
+        const std::vector<float> pcm = decode_sndfile(v.files[i]);
+        {
+          std::lock_guard<std::mutex> lock(stats_mutex);
+          stats.prompts_decoded += 1;
+        }
+        add_prompt(*d, v.names[i], pcm);
+      }
+      write_cache(v, *d);
+      return d;
+    }
     for (size_t start = 0; start < v.files.size(); start += kDecodeBatch) {
       const size_t end = std::min(v.files.size(), start + kDecodeBatch);
       const std::vector<fs::path> batch(v.files.begin() + static_cast<ptrdiff_t>(start),
@@ -327,16 +388,8 @@ struct SpeechCorpus::Impl {
       size_t pos = 0;
       for (size_t i = start; i < end; ++i) {
         const size_t n = static_cast<size_t>(2 * v.sizes[i]);
-        const ProcessedPrompt pp = process_prompt(std::span<const float>(pcm.data() + pos, n), kCorpusRate);
+        add_prompt(*d, v.names[i], std::span<const float>(pcm.data() + pos, n));
         pos += n;
-        if (pp.samples.empty()) continue;  // no speech in it
-        PromptRecord rec;
-        rec.name = v.names[i];
-        rec.offset = d->samples.size();
-        rec.length = pp.samples.size();
-        rec.segments = pp.segments;
-        d->samples.insert(d->samples.end(), pp.samples.begin(), pp.samples.end());
-        d->prompts.push_back(std::move(rec));
       }
     }
     write_cache(v, *d);
@@ -390,17 +443,73 @@ struct SpeechCorpus::Impl {
 
 namespace {
 
-fs::path find_voice_dir(const fs::path& root, const std::string& voice) {
+// The asterisk voice's own folder, e.g. ru_RU_f_IvrvoiceRU for ru (the language link "ru" exists
+// only with the recommended package asterisk-core-sounds-ru, so it is never used).
+fs::path find_asterisk_dir(const fs::path& root, const std::string& voice) {
   std::error_code ec;
-  if (fs::is_directory(root / voice, ec)) return root / voice;
-  // Without the alternatives symlink: the package's own folder, e.g. ru_RU_f_IvrvoiceRU.
   std::vector<fs::path> candidates;
   for (fs::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string n = it->path().filename().string();
-    if (n.rfind(voice + "_", 0) == 0 && it->is_directory(ec)) candidates.push_back(it->path());
+    if (n.rfind(voice + "_", 0) == 0 && it->is_directory(ec) && !it->is_symlink(ec)) candidates.push_back(it->path());
   }
   std::sort(candidates.begin(), candidates.end());
   return candidates.empty() ? fs::path() : candidates.back();
+}
+
+bool audio_extension(const fs::path& p, bool g722) {
+  const std::string e = p.extension().string();
+  return g722 ? e == ".g722" : (e == ".ogg" || e == ".wav" || e == ".opus" || e == ".flac");
+}
+
+// Lists a voice folder's recordings (sorted, non-speech left out) with sizes, and hashes what the
+// cache depends on.
+bool scan_voice(SpeechCorpus::Impl::Voice& v) {
+  std::error_code ec;
+  std::vector<std::pair<std::string, fs::path>> found;
+  const auto opts = fs::directory_options::follow_directory_symlink | fs::directory_options::skip_permission_denied;
+  for (fs::recursive_directory_iterator it(v.dir, opts, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!audio_extension(it->path(), v.g722) || !it->is_regular_file(ec)) continue;
+    const std::string rel = it->path().lexically_relative(v.dir).generic_string();
+    if (!excluded_prompt(rel)) found.emplace_back(rel, it->path());
+  }
+  std::sort(found.begin(), found.end());
+  uint64_t h = fnv1a(&kCacheFormat, sizeof kCacheFormat);
+  const uint32_t pv = kPromptProcessingVersion;
+  h = fnv1a(&pv, sizeof pv, h);
+  for (const auto& [rel, path] : found) {
+    const uintmax_t size = fs::file_size(path, ec);
+    if (ec || size == 0) continue;
+    const auto mtime = fs::last_write_time(path, ec).time_since_epoch().count();
+    h = fnv1a(rel, h);
+    h = fnv1a(&size, sizeof size, h);
+    h = fnv1a(&mtime, sizeof mtime, h);
+    v.names.push_back(rel);
+    v.files.push_back(path);
+    v.sizes.push_back(size);
+  }
+  v.source_hash = h;
+  return !v.files.empty();
+}
+
+// Wideband: the folder's first recording is at 16 kHz or more (folders of one package share a
+// format). Unreadable files count as narrowband, so the folder is skipped, not fatal.
+bool wideband(const SpeechCorpus::Impl::Voice& v) {
+  try {
+    return audio_io::read_audio_info(v.files.front()).sample_rate >= kCorpusRate;
+  } catch (const audio_io::AudioFileError&) {
+    return false;
+  }
+}
+
+// True when every (name, size) of v is also in u: a copy of the same recordings under another
+// folder name (ktuberling's sr@latin beside sr).
+bool repeats(const SpeechCorpus::Impl::Voice& v, const SpeechCorpus::Impl::Voice& u) {
+  for (size_t i = 0; i < v.names.size(); ++i) {
+    const auto it = std::lower_bound(u.names.begin(), u.names.end(), v.names[i]);
+    if (it == u.names.end() || *it != v.names[i]) return false;
+    if (u.sizes[static_cast<size_t>(it - u.names.begin())] != v.sizes[i]) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -409,45 +518,41 @@ SpeechCorpus::SpeechCorpus(CorpusOptions options) : impl_(std::make_unique<Impl>
   if (options.cache_dir.empty()) options.cache_dir = default_cache_dir();
   impl_->options = options;
   std::error_code ec;
+  auto& voices = impl_->voices;
   if (fs::is_directory(options.sounds_root, ec)) {
     for (const auto& name : known_voices()) {
-      const fs::path dir = find_voice_dir(options.sounds_root, name);
-      if (dir.empty()) continue;
       Impl::Voice v;
       v.name = name;
-      v.dir = dir;
-      std::vector<std::pair<std::string, fs::path>> found;
-      const auto opts = fs::directory_options::follow_directory_symlink | fs::directory_options::skip_permission_denied;
-      for (fs::recursive_directory_iterator it(dir, opts, ec), end; !ec && it != end; it.increment(ec)) {
-        if (it->path().extension() != ".g722" || !it->is_regular_file(ec)) continue;
-        const std::string rel = it->path().lexically_relative(dir).generic_string();
-        if (!excluded_prompt(rel)) found.emplace_back(rel, it->path());
-      }
-      std::sort(found.begin(), found.end());
-      uint64_t h = fnv1a(&kCacheFormat, sizeof kCacheFormat);
-      const uint32_t pv = kPromptProcessingVersion;
-      h = fnv1a(&pv, sizeof pv, h);
-      for (const auto& [rel, path] : found) {
-        const uintmax_t size = fs::file_size(path, ec);
-        if (ec || size == 0) continue;
-        const auto mtime = fs::last_write_time(path, ec).time_since_epoch().count();
-        h = fnv1a(rel, h);
-        h = fnv1a(&size, sizeof size, h);
-        h = fnv1a(&mtime, sizeof mtime, h);
-        v.names.push_back(rel);
-        v.files.push_back(path);
-        v.sizes.push_back(size);
-      }
-      v.source_hash = h;
-      if (!v.files.empty()) impl_->voices.push_back(std::move(v));
+      v.dir = find_asterisk_dir(options.sounds_root, name);
+      if (!v.dir.empty() && scan_voice(v)) voices.push_back(std::move(v));
     }
   }
-  if (impl_->voices.empty()) {
+  // One talker per language folder of klettres-data and ktuberling-data.
+  for (const auto& [root, prefix] : {std::pair{options.klettres_root, kKlettres}, std::pair{options.ktuberling_root, kKtuberling}}) {
+    if (root.empty() || !fs::is_directory(root, ec)) continue;
+    std::vector<fs::path> dirs;
+    for (fs::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
+      if (it->is_directory(ec)) dirs.push_back(it->path());
+    }
+    std::sort(dirs.begin(), dirs.end());
+    for (const auto& dir : dirs) {
+      Impl::Voice v;
+      v.name = std::string(prefix) + dir.filename().string();
+      v.dir = dir;
+      v.g722 = false;
+      if (!scan_voice(v) || !wideband(v)) continue;
+      const bool copy = std::any_of(voices.begin(), voices.end(), [&](const Impl::Voice& u) { return !u.g722 && repeats(v, u); });
+      if (!copy) voices.push_back(std::move(v));
+    }
+  }
+  if (voices.empty()) {
     std::string pkgs;
     for (const auto& n : known_voices()) pkgs.append(" ").append(package_for_voice(n));
+    pkgs += " klettres-data ktuberling-data";
     throw CorpusError("speech corpus: no voices found under " + options.sounds_root.string() +
-                      " (expected <lang>/*.g722 for en, es, fr, it, ru): install the Debian packages:" + pkgs +
-                      " (apt-get install" + pkgs + ")");
+                      " (expected LANG_*/ folders of .g722 prompts for en, es, fr, it, ru), " +
+                      options.klettres_root.string() + " or " + options.ktuberling_root.string() +
+                      ": install the Debian packages:" + pkgs + " (apt-get install" + pkgs + ")");
   }
 }
 
@@ -464,7 +569,15 @@ std::vector<std::string> SpeechCorpus::voices() const {
 std::vector<std::string> SpeechCorpus::training_voices() const {
   std::vector<std::string> out;
   for (const auto& v : impl_->voices) {
-    if (!is_evaluation_voice(v.name)) out.push_back(v.name);
+    if (!is_held_out_voice(v.name)) out.push_back(v.name);
+  }
+  return out;
+}
+
+std::vector<std::string> SpeechCorpus::validation_voices() const {
+  std::vector<std::string> out;
+  for (const auto& v : impl_->voices) {
+    if (is_validation_voice(v.name)) out.push_back(v.name);
   }
   return out;
 }
@@ -492,9 +605,10 @@ SpeechCorpus::Stream SpeechCorpus::make_stream(const std::string& voice, double 
 SpeechCorpus::Stream SpeechCorpus::make_training_stream(const std::string& voice, double duration_s,
                                                         int sample_rate, uint64_t seed, PromptSubset subset,
                                                         double min_pause_s, double max_pause_s) const {
-  if (is_evaluation_voice(voice)) {
-    throw CorpusError("speech corpus: voice '" + voice +
-                      "' is held out for evaluation; train and validate on: " + join(training_voices()));
+  if (is_held_out_voice(voice) && !(is_validation_voice(voice) && subset == PromptSubset::validation)) {
+    throw CorpusError("speech corpus: voice '" + voice + "' is held out for " +
+                      (is_validation_voice(voice) ? "validation" : "evaluation") +
+                      "; train and validate on: " + join(training_voices()));
   }
   if (subset == PromptSubset::all) {
     throw CorpusError("speech corpus: make_training_stream needs subset train or validation, not all");
@@ -519,7 +633,7 @@ SpeechCorpus::Stream SpeechCorpus::make_stream(const std::string& voice, double 
   const VoiceData& d = impl_->data(v);
   std::vector<size_t> pool;
   for (size_t i = 0; i < d.prompts.size(); ++i) {
-    const bool val = validation_prompt(d.prompts[i].name);
+    const bool val = validation_prompt(d.prompts[i].name) || is_validation_voice(voice);
     if (subset == PromptSubset::all || (subset == PromptSubset::validation) == val) pool.push_back(i);
   }
   if (pool.empty()) throw CorpusError("speech corpus: voice '" + voice + "' has no prompts in the requested subset");
@@ -580,7 +694,7 @@ std::vector<PromptInfo> SpeechCorpus::prompts(const std::string& voice) const {
     info.name = p.name;
     info.file = v.dir / p.name;
     info.duration_s = static_cast<double>(p.length) / kCorpusRate;
-    info.validation = validation_prompt(p.name);
+    info.validation = validation_prompt(p.name) || is_validation_voice(voice);
     for (const auto& [a, b] : p.segments) {
       info.activity.emplace_back(static_cast<double>(a) / kCorpusRate, static_cast<double>(b) / kCorpusRate);
     }
@@ -615,6 +729,7 @@ CorpusStats SpeechCorpus::stats() const {
 std::vector<float> SpeechCorpus::decode_file(const fs::path& file, const std::string& ffmpeg) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw CorpusError("speech corpus: " + file.string() + ": no such file");
+  if (file.extension() != ".g722") return decode_sndfile(file);
   return decode_batch({file}, ffmpeg);
 }
 

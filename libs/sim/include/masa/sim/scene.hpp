@@ -38,7 +38,13 @@ using Interval = std::pair<double, double>;  // [t0, t1] seconds
 // Classes a provider must supply, classes built in, and the voices of class "speech".
 const std::vector<std::string>& urban_classes();  // car_horn, siren, dog_bark, gun_shot, drilling, engine_idling
 const std::vector<std::string>& test_classes();   // white_noise, pink_noise, chirp, tone
-const std::vector<std::string>& speech_voices();  // en, es, fr, it, ru
+const std::vector<std::string>& speech_voices();  // en, es, fr, it, ru (the asterisk voices)
+// A voice name the speech corpus can provide: one of speech_voices(), or klettres-LANG /
+// ktuberling-LANG (LANG: letters, digits, '_', '@'). Whether it is installed is the provider's
+// business.
+bool is_speech_voice(std::string_view voice);
+// "en, es, fr, it, ru, klettres-LANG, ktuberling-LANG" for messages.
+std::string speech_voice_names();
 bool is_known_class(std::string_view cls);        // speech, an urban or a test class
 
 struct SignalRequest {

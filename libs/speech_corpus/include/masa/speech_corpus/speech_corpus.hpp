@@ -1,11 +1,20 @@
 #pragma once
-// Speech from Debian's asterisk-core-sounds-{en,es,fr,it,ru}-g722 packages: real recorded
-// telephone prompts (16 kHz G.722), decoded once with the ffmpeg command and cached per voice.
-// Prompts are trimmed of leading/trailing silence and normalised to one active speech level,
-// then concatenated into seeded streams with natural pauses.
+// Speech from every real wideband recording Debian packages, one voice per talker folder:
+//  - asterisk-core-sounds-{en,es,fr,it,ru}-g722: telephone prompts (16 kHz G.722, decoded with
+//    the ffmpeg command), voices "en", "es", "fr", "it", "ru", each found by its own folder
+//    (en_US_f_Allison, ...), never through the language links that only the recommended
+//    asterisk-core-sounds-LANG packages create;
+//  - klettres-data: spoken letters and syllables, one talker per language folder, voices
+//    "klettres-LANG" (44.1 kHz Ogg Vorbis, read with libsndfile);
+//  - ktuberling-data: spoken words, voices "ktuberling-LANG" (Ogg, WAV or Opus).
+// Folders recorded below 16 kHz (narrowband telephone copies) and folders whose files repeat an
+// earlier folder's (sr@latin beside sr) are left out. Each prompt is decoded once, trimmed of
+// leading/trailing silence, normalised to one active speech level, and cached per voice; streams
+// are prompts concatenated with natural pauses.
 //
-// Voices en/es/fr/it are for training and validation; ru is held out for evaluation only
-// (is_evaluation_voice(), make_training_stream() enforce it).
+// Held out: every Russian recording (the asterisk ru voice is the evaluation talker; klettres-ru
+// and ktuberling-ru are never trained on either) and one validation talker (kValidationVoice),
+// which only validation streams use. make_training_stream() enforces both.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -22,7 +31,9 @@ struct CorpusError : std::runtime_error {
 };
 
 struct CorpusOptions {
-  std::filesystem::path sounds_root = "/usr/share/asterisk/sounds";
+  std::filesystem::path sounds_root = "/usr/share/asterisk/sounds";  // asterisk voices
+  std::filesystem::path klettres_root = "/usr/share/klettres";        // empty: none
+  std::filesystem::path ktuberling_root = "/usr/share/ktuberling/sounds";  // empty: none
   std::filesystem::path cache_dir;  // empty = $XDG_CACHE_HOME/masa or ~/.cache/masa
   std::string ffmpeg = "ffmpeg";    // decoder program (looked up in PATH)
 };
@@ -32,11 +43,17 @@ inline constexpr int kCorpusRate = 16000;
 // Every prompt is scaled to this active speech level (dB re full scale RMS, P.56-like).
 inline constexpr double kActiveLevelDb = -26.0;
 
-// The five voices the packages provide, in this order.
+// The five asterisk voices, in this order (the other packages' voices are found by folder).
 const std::vector<std::string>& known_voices();
-// True for the held-out voice (ru): never train or validate on it.
+// True for the evaluation talker (ru).
 bool is_evaluation_voice(std::string_view voice);
-// The Debian package that provides a voice, e.g. "asterisk-core-sounds-ru-g722".
+// The talker held out for validation: training streams never use it.
+inline constexpr const char* kValidationVoice = "klettres-es";
+bool is_validation_voice(std::string_view voice);
+// True for every voice that training must not see: Russian ones (any package) and the
+// validation talker.
+bool is_held_out_voice(std::string_view voice);
+// The Debian package that provides a voice, e.g. "asterisk-core-sounds-ru-g722", "klettres-data".
 std::string package_for_voice(std::string_view voice);
 
 // Which prompts of a voice a stream draws from. Each voice's prompts are split by a hash of
@@ -70,9 +87,10 @@ class SpeechCorpus {
   SpeechCorpus(const SpeechCorpus&) = delete;
   SpeechCorpus& operator=(const SpeechCorpus&) = delete;
 
-  std::vector<std::string> voices() const;             // the installed ones among known_voices()
-  std::vector<std::string> training_voices() const;    // installed, not for evaluation
-  std::vector<std::string> evaluation_voices() const;  // installed, held out (ru)
+  std::vector<std::string> voices() const;             // every installed voice (asterisk ones first)
+  std::vector<std::string> training_voices() const;    // installed, not held out
+  std::vector<std::string> evaluation_voices() const;  // installed evaluation talker (ru)
+  std::vector<std::string> validation_voices() const;  // installed validation talker
   const std::filesystem::path& cache_dir() const;
 
   // Mono stream of exactly llround(duration_s * sample_rate) samples: random prompts (seeded,
@@ -89,12 +107,13 @@ class SpeechCorpus {
   // Same, drawing only from one part of the prompt split.
   Stream make_stream(const std::string& voice, double duration_s, int sample_rate, uint64_t seed, PromptSubset subset,
                      double min_pause_s = 0.2, double max_pause_s = 0.8) const;
-  // For trainers: throws CorpusError if voice is an evaluation voice; subset must be train
-  // or validation.
+  // For trainers: throws CorpusError if voice is held out (Russian, or the validation talker with
+  // subset train); subset must be train or validation. The validation talker's validation
+  // subset is all its prompts.
   Stream make_training_stream(const std::string& voice, double duration_s, int sample_rate, uint64_t seed,
                               PromptSubset subset, double min_pause_s = 0.2, double max_pause_s = 0.8) const;
 
-  // The .g722 files a voice uses (sorted; tones, beeps and the silence/ folder left out).
+  // The files a voice uses (sorted; tones, beeps and the silence/ folder left out).
   std::vector<std::filesystem::path> prompt_files(const std::string& voice) const;
   // Per prompt: name, trimmed duration, split, activity (decodes or loads the voice's cache).
   std::vector<PromptInfo> prompts(const std::string& voice) const;
@@ -107,11 +126,13 @@ class SpeechCorpus {
 
   CorpusStats stats() const;
 
-  // Decodes one .g722 file as it is (no trimming or scaling), at 16 kHz.
+  // Decodes one file as it is (no trimming or scaling), at 16 kHz: .g722 through ffmpeg, other
+  // formats through libsndfile (resampled).
   static std::vector<float> decode_file(const std::filesystem::path& file, const std::string& ffmpeg = "ffmpeg");
 
+  struct Impl;  // opaque: defined in the .cpp only
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -1,21 +1,19 @@
-#include "fft.hpp"
+#include "masa/dsp/real_fft.hpp"
 
 #include <fftw3.h>
 
 #include <mutex>
 #include <new>
 
-namespace masa::sim::detail {
+namespace masa::dsp {
 
-namespace {
-std::mutex& planner_mutex() {
+std::mutex& fftw_planner_mutex() {
   static std::mutex m;
   return m;
 }
-}  // namespace
 
 RealFft::RealFft(size_t n) : n_(n) {
-  std::lock_guard<std::mutex> lock(planner_mutex());
+  std::lock_guard<std::mutex> lock(fftw_planner_mutex());
   time_ = fftwf_alloc_real(n);
   auto* f = fftwf_alloc_complex(n / 2 + 1);
   freq_ = f;
@@ -25,7 +23,7 @@ RealFft::RealFft(size_t n) : n_(n) {
 }
 
 RealFft::~RealFft() {
-  std::lock_guard<std::mutex> lock(planner_mutex());
+  std::lock_guard<std::mutex> lock(fftw_planner_mutex());
   fftwf_destroy_plan(static_cast<fftwf_plan>(fwd_));
   fftwf_destroy_plan(static_cast<fftwf_plan>(inv_));
   fftwf_free(time_);
@@ -51,4 +49,4 @@ size_t fast_fft_size(size_t n) {
   return best;
 }
 
-}  // namespace masa::sim::detail
+}  // namespace masa::dsp

@@ -1,11 +1,17 @@
 #pragma once
 // A real FFT of one size through FFTW (single precision, FFTW_ESTIMATE so plans, and hence
-// results, are the same on every run). Plan creation is serialised: FFTW's planner is not
-// thread-safe and callers may use the simulator from several threads.
+// results, are the same on every run), with plan-owned buffers. FFTW's planner is not
+// thread-safe (plan creation and destruction share global state), so every plan of the process
+// is made and destroyed under fftw_planner_mutex(): code that plans FFTW itself takes it too.
 #include <complex>
 #include <cstddef>
+#include <mutex>
 
-namespace masa::sim::detail {
+namespace masa::dsp {
+
+// The one lock around FFTW's planner (fftwf_plan_*, fftwf_destroy_plan, and the double-precision
+// calls alike), for the whole process.
+std::mutex& fftw_planner_mutex();
 
 class RealFft {
  public:
@@ -19,7 +25,7 @@ class RealFft {
   float* time() { return time_; }
   std::complex<float>* freq() { return reinterpret_cast<std::complex<float>*>(freq_); }
   void forward();  // time() -> freq()
-  void inverse();  // freq() -> time(), unscaled (multiply by 1/n yourself)
+  void inverse();  // freq() -> time(), unscaled (multiply by 1/n yourself); destroys freq()
 
  private:
   size_t n_;
@@ -33,4 +39,4 @@ class RealFft {
 size_t fast_fft_size(size_t n);
 size_t next_pow2(size_t n);
 
-}  // namespace masa::sim::detail
+}  // namespace masa::dsp
