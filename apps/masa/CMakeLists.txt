@@ -24,3 +24,10 @@ add_executable(masa main.cpp)
 target_compile_options(masa PRIVATE ${MASA_WARNINGS})
 # Object libraries pass their objects only to direct consumers: name both.
 target_link_libraries(masa PRIVATE masa_cli masa_agents)
+
+# cmake --install: the program in bin/, what it reads at run time in share/masa/ (the FHS data
+# directory, which rt::default_data_dir() finds from the program's own path). The dashboard's
+# web assets are compiled into the program.
+include(GNUInstallDirs)
+install(TARGETS masa RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/configs" "${PROJECT_SOURCE_DIR}/models" DESTINATION share/masa)

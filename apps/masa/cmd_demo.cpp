@@ -204,7 +204,7 @@ std::function<int()> add_demo(CLI::App& app) {
     fs::create_directories(o->out / "enhanced");
 
     // 2. The sets, one after another.
-    std::vector<masa::cli::SetScore> rows;
+    std::vector<masa::cli::SetScore> rows, beam_rows;
     for (size_t i = 0; i < sets.size(); ++i) {
       const std::string name = fs::path(sets[i]).stem().string();
       announce("set " + name + " on " + masa::cli::format_value(scene.duration_s, 1) + " s");
@@ -217,6 +217,13 @@ std::function<int()> add_demo(CLI::App& app) {
       rows.push_back(masa::cli::run_and_score_set(scene, sets[i], run_dir, window, run));
       for (const auto& n : rows.back().notices) std::fprintf(stderr, "  notice: %s\n", n.c_str());
       const double t_run = rows.back().run_wall_s;
+      // The same run's beam (its mono /jackaudio, before the enhancer), scored the same way: what
+      // the enhancer adds or takes away.
+      if (fs::exists(run_dir / "topics" / "jackaudio.wav")) {
+        auto beam = masa::cli::score_run(scene, run_dir, window, !o->no_pesq, "jackaudio");
+        beam.set = name + " (beam only)";
+        beam_rows.push_back(std::move(beam));
+      }
       masa::cli::write_report({run_dir, scene_dir, !o->no_figures});
       fs::copy_file(run_dir / "topics" / "jackaudio_filtered.wav", o->out / "enhanced" / (name + ".wav"),
                     fs::copy_options::overwrite_existing);
@@ -240,10 +247,13 @@ std::function<int()> add_demo(CLI::App& app) {
     announce("table");
     const double total_s = seconds_since(t_all);
     const auto ordering = masa::cli::check_paper_ordering(rows);
+    // Beam-only rows follow the sets' (the ordering check reads the sets alone).
+    std::vector<masa::cli::SetScore> table_rows = rows;
+    table_rows.insert(table_rows.end(), beam_rows.begin(), beam_rows.end());
     std::ostringstream md;
     md << "### Scene " << (o->scene.empty() ? o->preset : o->scene.string()) << " (" << masa::cli::format_value(scene.duration_s, 1)
        << " s), window " << window.text << "\n\n";
-    md << masa::cli::comparison_markdown(rows) << "\n";
+    md << masa::cli::comparison_markdown(table_rows) << "\n";
     md << "\"paper\": the MASA paper's Table globalresults (its own 120-s car-horn recording, last 30 s); it has no "
           "DOACorrectionMix row.";
     bool pesq_missing = false;
@@ -261,6 +271,7 @@ std::function<int()> add_demo(CLI::App& app) {
        << ", at end " << load_average() << " |\n";
 
     nlohmann::json js = masa::cli::eval_json(rows, scene, window);
+    js["beam_only"] = masa::cli::eval_json(beam_rows, scene, window)["sets"];
     js["paper_table"] = "globalresults";
     for (auto& s : js["sets"]) {
       if (const auto* p = masa::cli::paper_row(s["set"].get<std::string>()))

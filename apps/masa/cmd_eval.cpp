@@ -100,10 +100,12 @@ std::function<int()> add_eval(CLI::App& app) {
       scratch.path = fresh_temp_dir();
       work = scratch.path;
     } else {
+      // Written beside --out and renamed into place at the end: a failed eval leaves an existing
+      // --out as it was, and --out may not hold the scene it reads.
       masa::cli::check_destination(o->out, o->overwrite);
-      if (fs::exists(o->out)) fs::remove_all(o->out);
-      fs::create_directories(o->out);
-      work = o->out;
+      if (!o->scene.empty()) masa::cli::check_destination_spares(o->out, o->scene, "scene");
+      scratch.path = masa::cli::make_temp_dir_beside(o->out);
+      work = scratch.path;
     }
     const fs::path scene_dir = o->preset.empty() ? o->scene : simulate_preset(o->preset, work / "scene");
     const auto scene = masa::cli::load_scene(scene_dir);
@@ -120,8 +122,10 @@ std::function<int()> add_eval(CLI::App& app) {
     const std::string md = masa::cli::eval_markdown(rows, scene, window);
     const nlohmann::json js = masa::cli::eval_json(rows, scene, window);
     if (!o->out.empty()) {
-      std::ofstream(o->out / "table.md") << md;
-      std::ofstream(o->out / "table.json") << js.dump(2) << "\n";
+      std::ofstream(work / "table.md") << md;
+      std::ofstream(work / "table.json") << js.dump(2) << "\n";
+      masa::cli::commit_directory(work, o->out, o->overwrite);
+      scratch.keep = true;
     }
     if (o->json)
       std::cout << js.dump(2) << "\n";

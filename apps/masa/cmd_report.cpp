@@ -15,6 +15,7 @@ std::function<int()> add_report(CLI::App& app) {
   return [=] {
     if (!scene->empty()) req->scene_dir = *scene;
     const auto r = masa::cli::write_report(*req);
+    for (const auto& n : r.notices) std::fprintf(stderr, "masa report: notice: %s\n", n.c_str());
     std::printf("report: %s (%d charts, %zu PNG figures)\n", r.html.string().c_str(), r.charts, r.figures.size());
     return masa::cli::kExitOk;
   };

@@ -3,6 +3,7 @@
 #include <httplib.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 
 #include "masa/dds/transport.hpp"
@@ -24,29 +25,61 @@ extern const std::size_t kEmbeddedFileCount;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+namespace {
+// A JSON array of numbers (of `size` entries when size >= 0)?
+bool numbers(const json& j, long size = -1) {
+  if (!j.is_array() || (size >= 0 && static_cast<long>(j.size()) != size)) return false;
+  return std::all_of(j.begin(), j.end(), [](const json& v) { return v.is_number(); });
+}
+}  // namespace
+
+// Fields are read with at() and checked for type: a message of the wrong shape (another tool's
+// log, a hand-edited line) is skipped, never read past its end.
 std::optional<json> dashboard_event(const std::string& topic, double t, const json& msg) {
-  if (topic == "/masa/tracks") return json{{"type", "tracks"}, {"t", t}, {"tracks", msg.value("tracks", json::array())}};
-  if (topic == "/theta_est") return json{{"type", "theta_est"}, {"t", t}, {"doas", msg["doas"]}, {"confs", msg["confs"]}};
-  if (topic == "/theta") return json{{"type", "theta"}, {"t", t}, {"value", msg["data"]}};
-  if (topic == "/STOI" || topic == "/SDR") return json{{"type", "quality"}, {"t", t}, {"metric", topic.substr(1)}, {"value", msg["data"]}};
-  if (topic == "/doafrequencies") return json{{"type", "frequencies"}, {"t", t}, {"hz", msg["w"]}};
-  if (topic == "/masa/stats") {  // one live process (masa_msgs/ProcessStats)
-    json agents = json::array();
-    for (const auto& a : msg.value("agents", json::array()))
-      agents.push_back({{"name", a["name"]},
-                        {"calls", a["process_calls"]},
-                        {"mean_us", a["process_ms_mean"].get<double>() * 1e3},
-                        {"max_us", a["process_ms_max"].get<double>() * 1e3},
-                        {"dropped", a["dropped_periods"].get<uint64_t>() + a["messages_dropped"].get<uint64_t>()},
-                        {"xruns", msg["xruns"]}});
-    return json{{"type", "stats"}, {"t", t}, {"process", msg["process"]}, {"agents", agents}};
-  }
-  if (topic == "/masa/sound_class") {
-    json e{{"type", "sound_class"}, {"t", t}};
-    for (const char* k : {"name", "class_name", "label"})
-      if (msg.contains(k)) e["name"] = msg[k];
-    if (!e.contains("name")) e["name"] = msg.dump();
-    return e;
+  if (!msg.is_object()) return std::nullopt;
+  try {
+    if (topic == "/masa/tracks") {
+      json tracks = json::array();
+      for (const auto& tr : msg.at("tracks")) {
+        if (!tr.at("id").is_number() || !tr.at("azimuth").is_number() || !tr.at("confidence").is_number()) return std::nullopt;
+        tracks.push_back({{"id", tr.at("id")}, {"azimuth", tr.at("azimuth")}, {"confidence", tr.at("confidence")}});
+      }
+      return json{{"type", "tracks"}, {"t", t}, {"tracks", tracks}};
+    }
+    if (topic == "/theta_est") {
+      const json& doas = msg.at("doas");
+      if (!numbers(doas) || !numbers(msg.at("confs"), static_cast<long>(doas.size()))) return std::nullopt;
+      return json{{"type", "theta_est"}, {"t", t}, {"doas", doas}, {"confs", msg.at("confs")}};
+    }
+    if (topic == "/theta" || topic == "/STOI" || topic == "/SDR") {
+      if (!msg.at("data").is_number()) return std::nullopt;
+      if (topic == "/theta") return json{{"type", "theta"}, {"t", t}, {"value", msg.at("data")}};
+      return json{{"type", "quality"}, {"t", t}, {"metric", topic.substr(1)}, {"value", msg.at("data")}};
+    }
+    if (topic == "/doafrequencies") {
+      if (!numbers(msg.at("w"))) return std::nullopt;
+      return json{{"type", "frequencies"}, {"t", t}, {"hz", msg.at("w")}};
+    }
+    if (topic == "/masa/stats") {  // one live process (masa_msgs/ProcessStats)
+      json agents = json::array();
+      for (const auto& a : msg.value("agents", json::array()))
+        agents.push_back({{"name", a.at("name")},
+                          {"calls", a.at("process_calls")},
+                          {"mean_us", a.at("process_ms_mean").get<double>() * 1e3},
+                          {"max_us", a.at("process_ms_max").get<double>() * 1e3},
+                          {"dropped", a.at("dropped_periods").get<uint64_t>() + a.at("messages_dropped").get<uint64_t>()},
+                          {"xruns", msg.value("xruns", 0)}});
+      return json{{"type", "stats"}, {"t", t}, {"process", msg.value("process", "")}, {"agents", agents}};
+    }
+    if (topic == "/masa/sound_class") {
+      json e{{"type", "sound_class"}, {"t", t}};
+      for (const char* k : {"name", "class_name", "label"})
+        if (msg.contains(k)) e["name"] = msg.at(k);
+      if (!e.contains("name")) e["name"] = msg.dump();
+      return e;
+    }
+  } catch (const json::exception&) {
+    return std::nullopt;
   }
   return std::nullopt;
 }
@@ -213,27 +246,41 @@ void replay_run(const fs::path& run_dir, EventHub& hub, double speed, const std:
     const json truth = json::parse(in, nullptr, false);
     if (!truth.is_discarded()) {
       for (const auto& s : truth.value("sources", json::array())) {
-        if (s.value("role", "") == "target" && !s["azimuth"].empty()) meta["ref_doa"] = s["azimuth"][0][1];
+        const json az = s.value("azimuth", json::array());
+        if (s.value("role", "") == "target" && az.is_array() && !az.empty() && numbers(az[0], 2)) meta["ref_doa"] = az[0][1];
       }
     }
   }
   std::vector<Timed> events;
-  size_t order = 0;
+  size_t order = 0, skipped = 0;
+  auto known_topic = [](const std::string& topic) {
+    for (const char* k : {"/masa/tracks", "/theta_est", "/theta", "/STOI", "/SDR", "/doafrequencies", "/masa/sound_class"})
+      if (topic == k) return true;
+    return false;
+  };
   for (const auto& entry : fs::directory_iterator(run_dir / "topics")) {
     if (entry.path().extension() != ".jsonl") continue;
     std::ifstream in(entry.path());
     std::string line;
     while (std::getline(in, line)) {
       const json j = json::parse(line, nullptr, false);
-      if (j.is_discarded() || !j.contains("msg")) continue;
+      if (j.is_discarded() || !j.is_object() || !j.contains("msg") || (j.contains("t") && !j["t"].is_number())) {
+        ++skipped;
+        continue;
+      }
       // The topic name is the file stem with '_' for '/', which is ambiguous for names with
       // '_' in them; the recorder's names map back for every topic the page shows.
       std::string stem = entry.path().stem().string();
       std::string topic = "/" + stem;
       if (stem.rfind("masa_", 0) == 0) topic = "/masa/" + stem.substr(5);
-      if (auto e = dashboard_event(topic, j.value("t", 0.0), j["msg"])) events.push_back({j.value("t", 0.0), order++, *e});
+      if (auto e = dashboard_event(topic, j.value("t", 0.0), j["msg"])) {
+        events.push_back({j.value("t", 0.0), order++, *e});
+      } else if (known_topic(topic)) {
+        ++skipped;
+      }
     }
   }
+  if (skipped > 0) std::fprintf(stderr, "masa dashboard: skipped %zu malformed lines in %s\n", skipped, (run_dir / "topics").c_str());
   std::sort(events.begin(), events.end(), [](const Timed& a, const Timed& b) { return a.t != b.t ? a.t < b.t : a.order < b.order; });
   hub.push(meta);
   const auto start = std::chrono::steady_clock::now();

@@ -86,6 +86,21 @@ void check_destination(const fs::path& dest, bool overwrite) {
   }
 }
 
+void check_destination_spares(const fs::path& dest, const fs::path& input, const std::string& what) {
+  std::error_code ec;
+  const fs::path d = fs::weakly_canonical(fs::absolute(dest, ec), ec);
+  const fs::path in = fs::weakly_canonical(fs::absolute(input, ec), ec);
+  // Component-wise prefix: /a/b contains /a/b/c but not /a/bc.
+  auto di = d.begin(), ii = in.begin();
+  for (; di != d.end() && ii != in.end() && *di == *ii; ++di, ++ii) {
+  }
+  const bool inside = di == d.end() || (std::next(di) == d.end() && di->empty());
+  if (inside) {
+    throw rt::ConfigError("--out " + dest.string() + ": contains the " + what + " " + input.string() +
+                          ", which replacing it would delete; choose another --out");
+  }
+}
+
 fs::path make_temp_dir_beside(const fs::path& dest) {
   fs::path parent = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
   fs::create_directories(parent);
@@ -206,6 +221,7 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   gopt.data_dir = data_dir;
   for (const auto& o : req.overrides) gopt.overrides.push_back(rt::parse_override(o));
   check_destination(req.out, req.overwrite);
+  check_destination_spares(req.out, req.input, "input");
 
   const audio_io::AudioData input = load_input(req.input, [](const std::string& s) { spdlog::warn("{}", s); });
   gopt.input_channels = input.channels;

@@ -51,5 +51,9 @@ void commit_directory(const std::filesystem::path& tmp, const std::filesystem::p
 std::filesystem::path make_temp_dir_beside(const std::filesystem::path& dest);
 // Fails early when dest exists and may not be replaced.
 void check_destination(const std::filesystem::path& dest, bool overwrite);
+// Refuses (ConfigError) an output directory that is, or contains, an input: replacing it would
+// delete the input ("--out" names the option in the message, `what` the input).
+void check_destination_spares(const std::filesystem::path& dest, const std::filesystem::path& input,
+                              const std::string& what);
 
 }  // namespace masa::cli

@@ -1,6 +1,8 @@
 #include "run_report.hpp"
 
 #include <cmath>
+#include <functional>
+#include <stdexcept>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -21,22 +23,33 @@ using nlohmann::json;
 
 namespace {
 
-std::vector<json> read_jsonl(const fs::path& p) {
-  std::vector<json> out;
+// Calls use(message) for every line of a topic log. Fields are read with at() and typed get()
+// (a missing field or an index past an array's end throws instead of reading garbage); any such
+// error becomes a ConfigError naming the file and line.
+void for_each_message(const fs::path& p, const std::function<void(const json&)>& use) {
   std::ifstream in(p);
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {
     ++n;
     if (line.empty()) continue;
+    json m;
     try {
-      out.push_back(json::parse(line));
+      m = json::parse(line);
     } catch (const json::exception& e) {
       throw rt::ConfigError(p.string() + ":" + std::to_string(n) + ": not a JSON line (" + e.what() + ")");
     }
+    try {
+      use(m);
+    } catch (const json::exception& e) {
+      throw rt::ConfigError(p.string() + ":" + std::to_string(n) + ": not the message masa run writes (" + e.what() + ")");
+    } catch (const std::out_of_range& e) {
+      throw rt::ConfigError(p.string() + ":" + std::to_string(n) + ": " + e.what());
+    }
   }
-  return out;
 }
+
+double number(const json& j) { return j.get<double>(); }
 
 std::string esc(const std::string& s) {
   std::string o;
@@ -59,12 +72,16 @@ std::vector<SourceTruth> read_truth(const fs::path& truth_file) {
     throw rt::ConfigError(truth_file.string() + ": not valid JSON (" + e.what() + ")");
   }
   if (!t.contains("sources") || !t["sources"].is_array()) throw rt::ConfigError(truth_file.string() + ": sources: missing");
-  for (const auto& s : t["sources"]) {
-    SourceTruth st;
-    st.id = s.value("id", "");
-    st.cls = s.value("role", "") == "target" ? "target" : s.value("class", "");
-    for (const auto& k : s.value("azimuth", json::array())) st.azimuth.push_back({k[0].get<double>(), k[1].get<double>()});
-    out.push_back(std::move(st));
+  try {
+    for (const auto& s : t["sources"]) {
+      SourceTruth st;
+      st.id = s.value("id", "");
+      st.cls = s.value("role", "") == "target" ? "target" : s.value("class", "");
+      for (const auto& k : s.value("azimuth", json::array())) st.azimuth.push_back({k.at(0).get<double>(), k.at(1).get<double>()});
+      out.push_back(std::move(st));
+    }
+  } catch (const json::exception& e) {
+    throw rt::ConfigError(truth_file.string() + ": sources: not the layout masa sim writes (" + e.what() + ")");
   }
   return out;
 }
@@ -118,10 +135,23 @@ ReportResult write_report(const ReportRequest& req) {
   const double duration = manifest["input"].value("seconds", 0.0);
   const std::optional<fs::path> scene = scene_of_run(manifest, req.scene_dir);
   std::vector<SourceTruth> truth;
-  if (scene) truth = read_truth(*scene / "truth.json");
+  std::vector<std::string> notices;
+  if (scene) {
+    // A truth file of another layout must not cost the whole report: it is drawn without truth.
+    try {
+      truth = read_truth(*scene / "truth.json");
+    } catch (const rt::ConfigError& e) {
+      notices.push_back(std::string("truth not used: ") + e.what());
+    }
+  }
   const SourceTruth* target = nullptr;
   for (const auto& s : truth)
     if (s.cls == "target") target = &s;
+  if (target && target->azimuth.empty()) {
+    notices.push_back("truth not used for the target: " + (*scene / "truth.json").string() + " gives its source '" +
+                      target->id + "' no azimuth knots");
+    target = nullptr;
+  }
 
   const fs::path topics = req.run_dir / "topics";
   std::vector<std::pair<std::string, Chart>> charts;
@@ -139,15 +169,16 @@ ReportResult write_report(const ReportRequest& req) {
     c.x_max = duration;
     std::map<int, ChartSeries> tracks;
     if (fs::exists(topics / "masa_tracks.jsonl")) {
-      for (const auto& m : read_jsonl(topics / "masa_tracks.jsonl")) {
-        for (const auto& tr : m["msg"]["tracks"]) {
-          auto& s = tracks[tr["id"].get<int>()];
+      for_each_message(topics / "masa_tracks.jsonl", [&](const json& m) {
+        const double t = number(m.at("t"));
+        for (const auto& tr : m.at("msg").at("tracks")) {
+          auto& s = tracks[tr.at("id").get<int>()];
           s.style = ChartSeries::Style::Points;
-          s.x.push_back(m["t"].get<double>());
-          s.y.push_back(tr["azimuth"].get<double>());
-          s.size.push_back(1.0 + std::min(4.0, tr["confidence"].get<double>() / 4.0));
+          s.x.push_back(t);
+          s.y.push_back(number(tr.at("azimuth")));
+          s.size.push_back(1.0 + std::min(4.0, number(tr.at("confidence")) / 4.0));
         }
-      }
+      });
       int i = 0;
       for (auto& [id, s] : tracks) {
         s.name = "track " + std::to_string(id);
@@ -159,18 +190,25 @@ ReportResult write_report(const ReportRequest& req) {
       s.style = ChartSeries::Style::Points;
       s.name = "θ_est";
       s.color = series_color(0);
-      for (const auto& m : read_jsonl(topics / "theta_est.jsonl")) {
-        for (size_t k = 0; k < m["msg"]["doas"].size(); ++k) {
-          s.x.push_back(m["t"].get<double>());
-          s.y.push_back(m["msg"]["doas"][k].get<double>());
-          s.size.push_back(1.0 + std::min(4.0, m["msg"]["confs"][k].get<double>() / 4.0));
+      for_each_message(topics / "theta_est.jsonl", [&](const json& m) {
+        const double t = number(m.at("t"));
+        const json& doas = m.at("msg").at("doas");
+        const json& confs = m.at("msg").at("confs");
+        if (doas.size() != confs.size())
+          throw std::out_of_range(std::to_string(doas.size()) + " doas but " + std::to_string(confs.size()) + " confs");
+        for (size_t k = 0; k < doas.size(); ++k) {
+          s.x.push_back(t);
+          s.y.push_back(number(doas.at(k)));
+          s.size.push_back(1.0 + std::min(4.0, number(confs.at(k)) / 4.0));
         }
-      }
+      });
       c.series.push_back(s);
     }
     if (!c.series.empty()) {
       int i = 0;
-      for (const auto& s : truth) c.series.push_back(truth_series(s, duration, i++ == 0 ? "#000" : "#888"));
+      for (const auto& s : truth) {
+        if (!s.azimuth.empty()) c.series.push_back(truth_series(s, duration, i++ == 0 ? "#000" : "#888"));
+      }
       charts.emplace_back("sources", c);
     }
   }
@@ -188,17 +226,24 @@ ReportResult write_report(const ReportRequest& req) {
     s.style = ChartSeries::Style::Steps;
     s.name = "θ_corr";
     s.color = series_color(0);
-    for (const auto& m : read_jsonl(topics / "theta.jsonl")) {
-      theta.push_back({m["t"].get<double>(), m["msg"]["data"].get<double>()});
+    for_each_message(topics / "theta.jsonl", [&](const json& m) {
+      theta.push_back({number(m.at("t")), number(m.at("msg").at("data"))});
       s.x.push_back(theta.back().t);
       s.y.push_back(theta.back().deg);
-    }
+    });
     c.series.push_back(s);
     if (target) {
       c.series.push_back(truth_series(*target, duration, "#000"));
+      // ±30° around the target, widened to every θ_corr value (a jump to an interferer stays on
+      // the chart).
       const double ref = metrics::truth_azimuth_at(target->azimuth, duration);
-      c.y_min = ref - 30;
-      c.y_max = ref + 30;
+      double lo = ref - 30, hi = ref + 30;
+      for (double y : s.y) {
+        lo = std::min(lo, y - 5);
+        hi = std::max(hi, y + 5);
+      }
+      c.y_min = std::floor(lo / 10) * 10;
+      c.y_max = std::ceil(hi / 10) * 10;
     }
     charts.emplace_back("theta", c);
   }
@@ -218,10 +263,10 @@ ReportResult write_report(const ReportRequest& req) {
       ChartSeries s;
       s.name = q;
       s.color = series_color(i++);
-      for (const auto& m : read_jsonl(f)) {
-        s.x.push_back(m["t"].get<double>());
-        s.y.push_back(m["msg"]["data"].get<double>());
-      }
+      for_each_message(f, [&](const json& m) {
+        s.x.push_back(number(m.at("t")));
+        s.y.push_back(number(m.at("msg").at("data")));
+      });
       c.series.push_back(s);
     }
     if (!c.series.empty()) charts.emplace_back("quality", c);
@@ -236,18 +281,19 @@ ReportResult write_report(const ReportRequest& req) {
     c.x_min = 0;
     c.x_max = duration;
     std::vector<ChartSeries> channels;
-    for (const auto& m : read_jsonl(topics / "masa_levels.jsonl")) {
-      const auto& rms = m["msg"]["rms_db"];
+    for_each_message(topics / "masa_levels.jsonl", [&](const json& m) {
+      const double t = number(m.at("t"));
+      const json& rms = m.at("msg").at("rms_db");
       for (size_t ch = 0; ch < rms.size(); ++ch) {
         if (channels.size() <= ch) {
           channels.push_back({});
           channels.back().name = "channel " + std::to_string(ch);
           channels.back().color = series_color(static_cast<int>(ch));
         }
-        channels[ch].x.push_back(m["t"].get<double>());
-        channels[ch].y.push_back(rms[ch].get<double>());
+        channels[ch].x.push_back(t);
+        channels[ch].y.push_back(number(rms.at(ch)));
       }
-    }
+    });
     c.series = channels;
     if (!c.series.empty()) charts.emplace_back("levels", c);
   }
@@ -267,6 +313,8 @@ ReportResult write_report(const ReportRequest& req) {
                 manifest.value("wall_seconds", 0.0), manifest.value("real_time_factor", 0.0),
                 manifest.value("masa_version", "").c_str(), manifest.value("git_hash", "").c_str());
   html << line;
+  for (const auto& n : notices) html << "<p class=\"notice\"><b>Notice:</b> " << esc(n) << "</p>\n";
+  result.notices = notices;
   for (const auto& [name, chart] : charts) {
     const std::string svg = chart_to_svg(chart);
     html << "<figure>" << svg << "</figure>\n";

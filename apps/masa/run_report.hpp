@@ -21,6 +21,7 @@ struct ReportResult {
   std::filesystem::path html;
   std::vector<std::filesystem::path> figures;  // PNGs
   int charts = 0;
+  std::vector<std::string> notices;  // what the report left out and why (also in the HTML)
 };
 
 ReportResult write_report(const ReportRequest& request);

@@ -165,7 +165,8 @@ std::vector<metrics::TimedAngle> read_theta(const fs::path& p) {
 
 }  // namespace
 
-SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow& window, bool with_pesq) {
+SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow& window, bool with_pesq,
+                   const std::string& stream) {
   SetScore r;
   r.run_dir = run_dir;
   const nlohmann::json manifest = read_json(run_dir / "manifest.json");
@@ -193,9 +194,9 @@ SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow
   }
 
   // Speech metrics on the aligned pair.
-  const fs::path enhanced_path = run_dir / "topics" / "jackaudio_filtered.wav";
+  const fs::path enhanced_path = run_dir / "topics" / (stream + ".wav");
   if (!fs::exists(enhanced_path))
-    throw ConfigError(enhanced_path.string() + ": missing; set " + r.set + " must publish /jackaudio_filtered (16 kHz enhanced speech)");
+    throw ConfigError(enhanced_path.string() + ": missing; set " + r.set + " must publish /" + stream + " (16 kHz speech)");
   const auto enh = audio_io::read_audio(enhanced_path);
   if (enh.channels != 1 || enh.sample_rate != kRate16)
     throw ConfigError(enhanced_path.string() + ": expected mono 16 kHz");

@@ -62,8 +62,10 @@ struct SetScore {
   std::vector<std::string> notices;
 };
 
-// Scores one finished run directory against the scene.
-SetScore score_run(const Scene& scene, const std::filesystem::path& run_dir, const EvalWindow& window, bool with_pesq);
+// Scores one finished run directory against the scene: the audio topic `stream` (default the
+// enhanced speech; "jackaudio" scores the same run's beam, before the enhancer).
+SetScore score_run(const Scene& scene, const std::filesystem::path& run_dir, const EvalWindow& window, bool with_pesq,
+                   const std::string& stream = "jackaudio_filtered");
 
 // `--set AGENT.PARAM=VALUE` across several sets: an override applies to every set that has an
 // agent of that name, so one option can aim a model file at the sets that load it. Returns the

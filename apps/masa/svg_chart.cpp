@@ -118,6 +118,21 @@ std::string chart_to_svg(const Chart& c) {
     o << "\"/>\n";
   }
   o << "</g>\n";
+  // A fixed range that cuts data says so (a chart never hides points silently).
+  size_t outside = 0;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& s : c.series) {
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.y[i]) || (s.y[i] >= y0 && s.y[i] <= y1)) continue;
+      ++outside;
+      lo = std::min(lo, s.y[i]);
+      hi = std::max(hi, s.y[i]);
+    }
+  }
+  if (outside > 0) {
+    o << "<text x=\"" << ml + 6 << "\" y=\"" << mt + 14 << "\" fill=\"#b00\">" << outside
+      << " points outside the y range not shown (" << num(lo) << " to " << num(hi) << ")</text>\n";
+  }
   // Legend.
   double ly = mt + 10;
   for (const auto& s : c.series) {

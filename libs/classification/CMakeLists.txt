@@ -3,7 +3,7 @@
 find_library(MASA_LIBSVM svm REQUIRED)
 find_path(MASA_LIBSVM_INCLUDE libsvm/svm.h REQUIRED)
 masa_library(classification
-  SOURCES src/audio_to_mfcc.cpp src/urban_classifier.cpp src/spectrum_to_peaks.cpp
+  SOURCES src/audio_to_mfcc.cpp src/urban_classifier.cpp src/libsvm_model_check.cpp src/spectrum_to_peaks.cpp
   DEPS masa::core
   PRIVATE_DEPS masa::dsp PkgConfig::FFTW3F Eigen3::Eigen nlohmann_json::nlohmann_json ${MASA_LIBSVM})
 target_include_directories(masa_classification PRIVATE "${MASA_LIBSVM_INCLUDE}")

@@ -24,11 +24,18 @@ using yaml_detail::fail;
 
 std::filesystem::path default_data_dir() {
   if (const char* env = std::getenv("MASA_DATA_DIR"); env != nullptr && *env != '\0') return env;
+  // Installed (cmake --install): PREFIX/bin/masa finds PREFIX/share/masa (the FHS data dir).
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto share = exe.parent_path().parent_path() / "share" / "masa";
+    if (std::filesystem::is_directory(share / "configs", ec)) return share;
+  }
 #ifdef MASA_SOURCE_DIR
-  return MASA_SOURCE_DIR;
-#else
-  return std::filesystem::current_path();
+  // In the build tree: the source checkout it was built from.
+  if (std::filesystem::is_directory(std::filesystem::path(MASA_SOURCE_DIR) / "configs", ec)) return MASA_SOURCE_DIR;
 #endif
+  return std::filesystem::current_path();
 }
 
 namespace {

@@ -8,6 +8,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <unistd.h>
 
 #include "masa/classification/audio_to_mfcc.hpp"
@@ -368,4 +369,49 @@ TEST(SpectrumToPeaks, FindsProminentTonesInTheBandOnly) {
   for (auto& v : x) v = nd(g);
   n.add(x);
   EXPECT_TRUE(spectrum_to_peaks(n.mean(), n.bin_hz()).empty());
+}
+
+// libsvm's own reader trusts the header and crashed on a model one support-vector line short
+// (7 of 500 fuzzed files): the file is checked first, and every truncation is an error.
+TEST(UrbanClassifier, TruncatedOrInconsistentModelsAreRefusedNotCrashed) {
+  const auto dir = temp_dir("truncated");
+  std::vector<std::vector<float>> x;
+  std::vector<int> y;
+  toy_problem(x, y, 60, 2);
+  auto m = UrbanClassifier::train(x, y, {"a", "b", "c"}, tiny_features(), SvmTrainParams{});
+  m.save(dir / "good.model");
+  std::ifstream in(dir / "good.model");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  auto with_text = [&](const std::string& name, const std::string& t) {
+    fs::copy_file(dir / "good.features.json", dir / (name + ".features.json"), fs::copy_options::overwrite_existing);
+    std::ofstream(dir / (name + ".model"), std::ios::trunc) << t;
+    return load_error(dir / (name + ".model"));
+  };
+  // One support vector short.
+  std::string short_one = text.substr(0, text.rfind('\n', text.size() - 2) + 1);
+  auto e = with_text("short", short_one);
+  EXPECT_NE(e.find("short.model: line"), std::string::npos) << e;
+  EXPECT_NE(e.find("is missing"), std::string::npos) << e;
+  // Counts that do not add up.
+  std::string bad_total = text;
+  const auto at = bad_total.find("total_sv ");
+  ASSERT_NE(at, std::string::npos);
+  bad_total.insert(at + 9, "9");
+  e = with_text("total", bad_total);
+  EXPECT_NE(e.find("nr_sv adds up to"), std::string::npos) << e;
+  // A non-number in a support vector.
+  std::string nan = text;
+  nan.replace(nan.rfind(':') + 1, 1, "x");
+  e = with_text("nan", nan);
+  EXPECT_NE(e.find("is not index:value"), std::string::npos) << e;
+  // Every truncation point (whole file = the good model): an error, never a crash.
+  int refused = 0;
+  for (size_t cut = 0; cut + 1 < text.size(); cut += std::max<size_t>(1, text.size() / 400)) {
+    if (!with_text("cut", text.substr(0, cut)).empty()) ++refused;
+  }
+  EXPECT_GT(refused, 300);
+  EXPECT_EQ(with_text("whole", text), "");
+  fs::remove_all(dir);
 }

@@ -53,15 +53,22 @@ class Dashboard : public ::testing::Test {
                      {"statistics", {{"soundloc", {{"process_calls", 469}, {"process_mean_us", 41.5}, {"process_max_us", 90.0}}}}}};
     std::ofstream(dir_ / "run/manifest.json") << manifest.dump();
     std::ofstream tracks(dir_ / "run/topics/masa_tracks.jsonl"), theta(dir_ / "run/topics/theta.jsonl"),
-        stoi(dir_ / "run/topics/STOI.jsonl"), cls(dir_ / "run/topics/masa_sound_class.jsonl"),
+        stoi(dir_ / "run/topics/STOI.jsonl"), sdr(dir_ / "run/topics/SDR.jsonl"),
+        cls(dir_ / "run/topics/masa_sound_class.jsonl"),
         freqs(dir_ / "run/topics/doafrequencies.jsonl");
     for (int k = 0; k < 50; ++k) {
       const double t = 0.2 * k;
       tracks << json{{"t", t}, {"msg", {{"tracks", {{{"id", 3}, {"azimuth", 2.0}, {"confidence", 12}}, {{"id", 4}, {"azimuth", 91.0}, {"confidence", 7}}}}}}}.dump() << "\n";
       theta << json{{"t", t}, {"msg", {{"data", 15.0 * std::exp(-t / 2)}}}}.dump() << "\n";
       if (k % 5 == 0) stoi << json{{"t", t}, {"msg", {{"data", 0.7 + 0.02 * k / 5}}}}.dump() << "\n";
+      // As onlinesqa publishes them: one /SDR after each /STOI (the panel once drew neither).
+      if (k % 5 == 0) sdr << json{{"t", t + 0.001}, {"msg", {{"data", 3.0 + 0.5 * k / 5}}}}.dump() << "\n";
     }
     cls << json{{"t", 1.0}, {"msg", {{"name", "car_horn"}}}}.dump() << "\n";
+    // Malformed lines (the replay once read past the end of confs): skipped and counted.
+    std::ofstream(dir_ / "run/topics/theta_est.jsonl") << json{{"t", 0.5}, {"msg", {{"doas", {1.0, 2.0, 3.0}}, {"confs", {4.0}}}}}.dump()
+                                                     << "\n"
+                                                     << json{{"t", 0.7}, {"msg", {{"confs", {4.0}}}}}.dump() << "\n";
     freqs << json{{"t", 1.0}, {"msg", {{"w", {999.0, 1229.0}}, {"size", 2}}}}.dump() << "\n";
   }
 
@@ -120,14 +127,23 @@ TEST_F(Dashboard, PageLoadsReceivesEventsAndDraws) {
   ASSERT_FALSE(dom.empty()) << "chromium printed no DOM";
   std::smatch m;
   ASSERT_TRUE(std::regex_search(dom, m, std::regex("data-events=\"([0-9]+)\""))) << dom.substr(0, 500);
-  // meta + 50 tracks + 50 θ + 10 quality + class + frequencies + stats + end
-  EXPECT_EQ(std::stoi(m[1]), 1 + 50 + 50 + 10 + 1 + 1 + 1 + 1);
+  // meta + 50 tracks + 50 θ + 10 STOI + 10 SDR + class + frequencies + stats + end
+  EXPECT_EQ(std::stoi(m[1]), 1 + 50 + 50 + 10 + 10 + 1 + 1 + 1 + 1);
+  // Every panel with data drew it: pixels of each series' colour on its canvas.
+  for (const char* panel : {"theta", "stoi", "sdr"}) {
+    std::smatch d;
+    ASSERT_TRUE(std::regex_search(dom, d, std::regex(std::string("data-drawn-") + panel + "=\"([0-9]+)\"")))
+        << panel << " reported nothing drawn";
+    // A line through the points: hundreds of pixels (isolated points alone gave about 120).
+    EXPECT_GT(std::stoi(d[1]), 400) << panel << ": its data is not drawn as a line";
+  }
   EXPECT_NE(dom.find("data-errors=\"0\""), std::string::npos) << "script errors on the page";
   EXPECT_NE(dom.find(">car_horn<"), std::string::npos);
   EXPECT_NE(dom.find("masked: 999, 1229 Hz"), std::string::npos);
   EXPECT_NE(dom.find("<td>soundloc</td>"), std::string::npos);
   EXPECT_NE(dom.find(">finished<"), std::string::npos);
   EXPECT_NE(dom.find("uplot"), std::string::npos) << "uPlot charts were not created";
+  EXPECT_NE(slurp(dir_ / "server.log").find("skipped 2 malformed lines"), std::string::npos) << slurp(dir_ / "server.log");
 }
 
 TEST_F(Dashboard, ScreenshotIsNotBlank) {

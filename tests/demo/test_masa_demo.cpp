@@ -72,6 +72,12 @@ TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
   EXPECT_DOUBLE_EQ(js["sets"][0]["paper"]["doa_error_deg"].get<double>(), 90.1557);
   EXPECT_DOUBLE_EQ(js["sets"][2]["paper"]["stoi"].get<double>(), 0.8774);
   EXPECT_FALSE(js["sets"][3].contains("paper"));  // DOACorrectionMix is not in the paper
+  // Beside each set with a mono beam, that run's beam before the enhancer, scored the same way
+  // (DOACorrectionMix's beam is the stereo /jackaudiostereo).
+  ASSERT_EQ(js["beam_only"].size(), 3u);
+  EXPECT_EQ(js["beam_only"][2]["set"], "DOACorrection (beam only)");
+  EXPECT_GT(js["beam_only"][2]["stoi"].get<double>(), 0.0);
+  EXPECT_NE(md.find("| DOACorrection (beam only) | "), std::string::npos) << md;
   EXPECT_TRUE(js["ordering"]["evaluated"].get<bool>());
   EXPECT_EQ(js["steps"].size(), 5u);
   EXPECT_GT(js["total_wall_s"].get<double>(), 0.0);

@@ -34,7 +34,10 @@ LstmMaskConfig small(int inputs = 1) {
 }
 
 LstmMaskWeights weights(const LstmMaskConfig& c, uint64_t seed = 5) {
-  const auto p = scratch("w" + std::to_string(c.inputs) + ".safetensors");
+  // Built piecewise: GCC 12 gives a false -Wrestrict on "w" + std::to_string(...) + ".safetensors".
+  std::string name = "w";
+  name.append(std::to_string(c.inputs)).append(".safetensors");
+  const auto p = scratch(name);
   nn::write_safetensors(p, enhancement::lstm_mask_random_state(c, seed), c.to_metadata());
   return LstmMaskWeights::load(nn::SafeTensors::load(p));
 }

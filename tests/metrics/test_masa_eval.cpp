@@ -235,3 +235,36 @@ TEST(EvalLatency, FollowsAudioEdgesOfTheSetFile) {
   EXPECT_EQ(masa::cli::audio_path_latency(manifest, {}), 600);                  // without the set file: b alone
   fs::remove_all(dir);
 }
+
+// Data loss: --out is written beside and renamed at the end, so a failed eval leaves an existing
+// --out as it was; an --out holding the scene (or a run's input) is refused before anything is
+// deleted.
+TEST_F(EvalCli, AFailedEvalOrAnOutHoldingTheInputDeletesNothing) {
+  auto joined = [](const masa::test::CliResult& x) { return x.out + x.err; };
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_masa({"eval", "--scene", scene.string(), "--sets", set("EchoAligned"), "--out", out.string()}).rc, 0);
+  ASSERT_TRUE(fs::exists(out / "table.md"));
+  // A failing eval (a set that does not exist) with --overwrite: the old results stay.
+  const auto f = run_masa({"eval", "--scene", scene.string(), "--sets", (dir / "NoSuchSet.yaml").string(), "--out", out.string(),
+                           "--overwrite"});
+  EXPECT_EQ(f.rc, 1) << joined(f);
+  EXPECT_TRUE(fs::exists(out / "table.md"));
+  EXPECT_TRUE(fs::exists(out / "runs" / "EchoAligned" / "manifest.json"));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".out.partial-"), std::string::npos) << "left behind: " << e.path();
+  // --out equal to the scene, or above it: refused, the scene intact.
+  for (const fs::path& o : {scene, dir}) {
+    const auto r = run_masa({"eval", "--scene", scene.string(), "--sets", set("EchoAligned"), "--out", o.string(), "--overwrite"});
+    EXPECT_EQ(r.rc, 1) << joined(r);
+    EXPECT_NE(joined(r).find("contains the scene"), std::string::npos) << joined(r);
+    EXPECT_TRUE(fs::exists(scene / "mixture.wav"));
+    EXPECT_TRUE(fs::exists(scene / "truth.json"));
+    EXPECT_TRUE(fs::exists(scene / "refs" / "target.image.16k.wav"));
+  }
+  // masa run with its input inside --out: refused, the input kept.
+  const auto r = run_masa({"run", set("EchoAligned"), "--input", (scene / "mixture.wav").string(), "--out", scene.string(),
+                           "--overwrite"});
+  EXPECT_EQ(r.rc, 1) << joined(r);
+  EXPECT_NE(joined(r).find("contains the input"), std::string::npos) << joined(r);
+  EXPECT_TRUE(fs::exists(scene / "mixture.wav"));
+}

@@ -170,4 +170,13 @@ TEST(SiSdr, RejectsBadInput) {
     EXPECT_STREQ(e.what(), "SI-SDR: the reference is constant (zero after mean removal)");
   }
   EXPECT_THROW(si_sdr(a, b), m::MetricError);
+  // A constant (DC) estimate of a real reference was +inf; it is undefined.
+  std::vector<double> speech(100);
+  for (size_t i = 0; i < speech.size(); ++i) speech[i] = std::sin(0.3 * static_cast<double>(i));
+  try {
+    si_sdr(speech, a);
+    FAIL() << "a constant estimate scored";
+  } catch (const m::MetricError& e) {
+    EXPECT_STREQ(e.what(), "SI-SDR: the estimate is constant (zero after mean removal); SI-SDR is undefined");
+  }
 }

@@ -113,3 +113,62 @@ TEST_F(Report, NotARunDirectory) {
   EXPECT_NE(out.find("not a run directory (no manifest.json"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir_ / "scene/report"));
 }
+
+namespace {
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+TEST_F(Report, ThetaChartKeepsAJumpToTheInterfererOnTheChart) {
+  // θ_corr on the target, then captured by the interferer at 90° (a Linear run's failure).
+  std::ofstream theta(dir_ / "run/topics/theta.jsonl", std::ios::trunc);
+  for (int k = 0; k < 40; ++k) theta << json{{"t", 0.5 * k}, {"msg", {{"data", k < 20 ? 1.0 : 90.0}}}}.dump() << "\n";
+  theta.close();
+  std::string out;
+  ASSERT_EQ(run("report " + (dir_ / "run").string(), &out), 0) << out;
+  const std::string svg = read_text(dir_ / "run/report/theta.svg");
+  EXPECT_EQ(svg.find("outside the y range"), std::string::npos) << "θ_corr points were cut off";
+  EXPECT_NE(svg.find(">100<"), std::string::npos) << "the y axis does not reach the interferer";
+}
+
+TEST_F(Report, ATruthOfAnotherLayoutIsANoticeNotAFailure) {
+  // Another tool's truth.json: sources with other fields, azimuths as objects.
+  std::ofstream(dir_ / "scene/truth.json", std::ios::trunc)
+      << json{{"sources", {{{"id", "talker"}, {"role", "target"}, {"azimuth", {{{"t", 0}, {"deg", 10}}}}}}}}.dump();
+  std::string out;
+  ASSERT_EQ(run("report " + (dir_ / "run").string(), &out), 0) << out;
+  EXPECT_NE(out.find("notice: truth not used"), std::string::npos) << out;
+  const std::string h = read_text(dir_ / "run/report/index.html");
+  EXPECT_NE(h.find("Notice:"), std::string::npos);
+  EXPECT_NE(h.find("Steering direction"), std::string::npos);  // the charts are still there
+  EXPECT_EQ(h.find("DOA error of θ_corr"), std::string::npos);  // nothing to score against
+  // A target without azimuth knots: the same.
+  std::ofstream(dir_ / "scene/truth.json", std::ios::trunc)
+      << json{{"sources", {{{"id", "talker"}, {"role", "target"}, {"azimuth", json::array()}}}}}.dump();
+  ASSERT_EQ(run("report " + (dir_ / "run").string(), &out), 0) << out;
+  EXPECT_NE(out.find("no azimuth knots"), std::string::npos) << out;
+}
+
+// Topic logs of the wrong shape: an error naming the file and line, no report written (the
+// report once read past the end of confs and crashed).
+TEST_F(Report, MalformedTopicLinesNameTheFileAndLine) {
+  fs::remove(dir_ / "run/topics/masa_tracks.jsonl");  // the sources chart then reads theta_est
+  std::ofstream(dir_ / "run/topics/theta_est.jsonl")
+      << json{{"t", 0.1}, {"msg", {{"doas", {1.0}}, {"confs", {5.0}}}}}.dump() << "\n"
+      << json{{"t", 0.5}, {"msg", {{"doas", {1.0, 2.0, 3.0}}, {"confs", {4.0}}}}}.dump() << "\n";
+  std::string out;
+  EXPECT_EQ(run("report " + (dir_ / "run").string(), &out), 1);
+  EXPECT_NE(out.find("theta_est.jsonl:2: 3 doas but 1 confs"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir_ / "run/report"));
+  std::ofstream(dir_ / "run/topics/theta_est.jsonl", std::ios::trunc) << json{{"t", 0.1}, {"msg", {{"doas", {1.0}}}}}.dump() << "\n";
+  EXPECT_EQ(run("report " + (dir_ / "run").string(), &out), 1);
+  EXPECT_NE(out.find("theta_est.jsonl:1: not the message masa run writes"), std::string::npos) << out;
+  std::ofstream(dir_ / "run/topics/theta.jsonl", std::ios::trunc) << json{{"t", "soon"}, {"msg", {{"data", 1.0}}}}.dump() << "\n";
+  fs::remove(dir_ / "run/topics/theta_est.jsonl");
+  EXPECT_EQ(run("report " + (dir_ / "run").string(), &out), 1);
+  EXPECT_NE(out.find("theta.jsonl:1:"), std::string::npos) << out;
+}

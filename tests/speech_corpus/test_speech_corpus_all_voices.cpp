@@ -54,3 +54,30 @@ TEST(SpeechCorpusAllVoices, TrainValidationSplitIsStable) {
   EXPECT_EQ(val.samples.size(), 480000u);
   EXPECT_NE(val.samples, train.samples);
 }
+
+// Every talker of klettres-data and ktuberling-data (short words, letters, syllables): a row
+// per voice for docs/signals.md, and the totals the enhancers train on.
+TEST(SpeechCorpusAllVoices, EveryWidebandTalkerDecodes) {
+  masa::speech::CorpusOptions o;
+  o.cache_dir = MASA_TEST_CACHE_DIR;
+  SpeechCorpus corpus(o);
+  double train_h = 0, held_h = 0;
+  int train_voices = 0;
+  for (const auto& v : corpus.voices()) {
+    const auto infos = corpus.prompts(v);
+    EXPECT_FALSE(infos.empty()) << v;
+    const double h = corpus.total_hours(v);
+    const bool held = masa::speech::is_held_out_voice(v);
+    (held ? held_h : train_h) += h;
+    if (!held) ++train_voices;
+    std::printf("voice %-22s %-28s %4zu prompts %.3f h %s\n", v.c_str(), masa::speech::package_for_voice(v).c_str(),
+                infos.size(), h,
+                masa::speech::is_evaluation_voice(v)   ? "evaluation"
+                : masa::speech::is_validation_voice(v) ? "validation"
+                : held                                 ? "held out (Russian)"
+                                                       : "training");
+  }
+  std::printf("training: %d voices, %.3f h; held out: %.3f h\n", train_voices, train_h, held_h);
+  EXPECT_GE(train_voices, 30);
+  EXPECT_GT(train_h, 2.0);
+}

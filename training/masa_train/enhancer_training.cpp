@@ -40,8 +40,11 @@ void validate(const EnhancerTrainingOptions& o) {
   check(o.budget.steps >= 1, "steps: must be at least 1");
   check(o.validate_every >= 1 && o.log_every >= 1, "log/validation intervals must be at least 1");
   check(o.validation_examples >= 1, "validation examples: at least 1");
-  for (const auto& v : o.examples.scene.voices)
+  for (const auto& v : o.examples.scene.voices) {
     check(v != "ru", "voices: ru is held out for evaluation; never train on it");
+    check(!speech::is_held_out_voice(v), "voices: " + v + " is held out (Russian recordings and the validation talker " +
+                                             speech::kValidationVoice + " are never trained on)");
+  }
   check(!is_mix_arch(o.arch) || o.examples.interference,
         o.arch + " needs the interference beam (examples.interference)");
 }
@@ -218,10 +221,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
   std::fflush(stdout);
   ExampleOptions val_examples = o.examples;
   val_examples.scene.speech_subset = "validation";
-  // Validation also hears the held-out validation talker (its whole voice), when installed.
-  const auto installed = speech::SpeechCorpus().voices();
-  if (std::find(installed.begin(), installed.end(), speech::kValidationVoice) != installed.end())
-    val_examples.scene.voices.push_back(speech::kValidationVoice);
+  val_examples.scene.voices = validation_voices(o.examples.scene.voices);
   const auto validation = render_examples(val_examples, o.seed, 2, o.validation_examples, o.pool.threads, providers);
   PoolOptions po = o.pool;
   po.seed = o.seed;

@@ -5,6 +5,7 @@
 //   masa-train eval-enhancer --model FILE [--scenes N] [--voices ru]
 // Long runs belong in the background (nohup ... &); a killed run continues with --resume.
 #include <CLI/CLI.hpp>
+#include <malloc.h>
 #include <torch/torch.h>
 
 #include <cstdio>
@@ -274,6 +275,13 @@ int run_quality(QualityArgs& a, const std::string& cmd) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // libtorch allocates and frees tensors of megabytes every step; glibc's defaults hand each back
+  // to the kernel (mmap/munmap, trimming), and the page faults took about half of a training
+  // step's CPU time. Keeping freed memory in the heap doubled the audio seconds per second of
+  // an lstmmask run (5.3 -> 9.3 on the 2-core VM, same run otherwise).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 256 << 20);
   CLI::App app{"masa-train: trains MASA's enhancers and quality estimator on simulated scenes"};
   app.require_subcommand(1);
   const std::string cmd = command_line(argc, argv);

@@ -30,7 +30,11 @@ EnhancerTrainingOptions smoke(const std::string& arch, const fs::path& out, int6
   o.model.resample = 1;
   o.examples.arrays = {rt::load_array("aira3", rt::default_data_dir())};
   o.examples.scene.duration_s = 3.0;
-  o.examples.interference = arch == enhancement::kArchDemucsMix;
+  o.examples.interference = is_mix_arch(arch);
+  o.mask.hidden = 32;
+  o.mask.n_fft = 256;
+  o.mask.inputs = is_mix_arch(arch) ? 2 : 1;
+  o.loss.factor_si_sdr = is_mask_arch(arch) ? 1.0 : 0.0;
   o.pool.size = 2;
   o.pool.refresh_every = 0;
   o.pool.threads = 1;
@@ -101,6 +105,22 @@ void check_smoke(const std::string& arch) {
 
 TEST(MasaTrain, DemucsSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchDemucs); }
 TEST(MasaTrain, DemucsMixSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchDemucsMix); }
+TEST(MasaTrain, LstmMaskSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchLstmMask); }
+TEST(MasaTrain, LstmMaskMixSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchLstmMaskMix); }
+
+TEST(MasaTrain, ResumedLstmMaskRunEqualsAnUnbrokenOne) {
+  const auto whole = fresh("mask_whole"), parts = fresh("mask_parts");
+  auto o = smoke(enhancement::kArchLstmMask, whole, 10);
+  o.validate_every = 5;
+  train_enhancer(o, providers());
+  o.out = parts;
+  o.budget.steps = 5;
+  train_enhancer(o, providers());
+  o.budget.steps = 10;
+  o.resume = true;
+  train_enhancer(o, providers());
+  expect_same_weights(whole / "best.safetensors", parts / "best.safetensors");
+}
 
 TEST(MasaTrain, ResumedRunEqualsAnUnbrokenOne) {
   const auto whole = fresh("whole"), parts = fresh("parts");
@@ -150,7 +170,16 @@ TEST(MasaTrain, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   expect_refused(ru, "ru is held out for evaluation");
   auto arch = o;
   arch.arch = "wavenet";
-  expect_refused(arch, "arch: expected demucs or demucsmix");
+  expect_refused(arch, "arch: expected demucs, demucsmix, lstmmask or lstmmaskmix");
+  auto held = o;
+  held.examples.scene.voices = {"en", "klettres-ru"};
+  expect_refused(held, "klettres-ru is held out");
+  auto val = o;
+  val.examples.scene.voices = {"en", "klettres-es"};
+  expect_refused(val, "klettres-es is held out");
+  auto mask_inputs = smoke(enhancement::kArchLstmMaskMix, "", 2);
+  mask_inputs.mask.inputs = 1;
+  expect_refused(mask_inputs, "mask: inputs must be 2 for lstmmaskmix");
   auto seg = o;
   seg.segment_s = 5.0;
   expect_refused(seg, "segment: must be at least 0.1 s and shorter than the example duration");

@@ -135,6 +135,7 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
   const WindowSet train = make_or_load(o, run, "train", 1, o.train_scenes, o.data, providers);
   QualityDatasetOptions vdata = o.data;
   vdata.examples.scene.speech_subset = "validation";
+  vdata.examples.scene.voices = validation_voices(vdata.examples.scene.voices);
   const WindowSet val = make_or_load(o, run, "validation", 2, o.validation_scenes, vdata, providers);
   r.train_windows = train.size();
   r.validation_windows = val.size();

@@ -4,8 +4,10 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "masa/dsp/resampler.hpp"
+#include "masa/speech_corpus/speech_corpus.hpp"
 #include "masa/sim/trajectory.hpp"
 
 namespace masa::training {
@@ -147,6 +149,20 @@ TrainingExample make_training_example(const ExampleOptions& o, uint64_t seed, co
     ex.extra_beams.push_back(std::move(b));
   }
   return ex;
+}
+
+std::vector<std::string> validation_voices(const std::vector<std::string>& training) {
+  const speech::SpeechCorpus corpus;
+  std::vector<std::string> out;
+  for (const auto& v : training) {
+    const auto p = corpus.prompts(v);
+    if (std::count_if(p.begin(), p.end(), [](const auto& i) { return i.validation; }) >= 5) out.push_back(v);
+  }
+  const auto installed = corpus.voices();
+  if (std::find(installed.begin(), installed.end(), speech::kValidationVoice) != installed.end())
+    out.push_back(speech::kValidationVoice);
+  if (out.empty()) throw std::invalid_argument("voices: none has validation prompts");
+  return out;
 }
 
 }  // namespace masa::training

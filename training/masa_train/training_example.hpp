@@ -67,6 +67,11 @@ std::vector<float> to_model_rate(const std::vector<float>& x, int rate);
 // Fraction of [t0, t1] covered by the intervals.
 double activity_share(const std::vector<sim::Interval>& activity, double t0, double t1);
 
+// The voices validation scenes draw from: the training voices with at least 5 prompts in their
+// validation split (some klettres/ktuberling folders hold a dozen words, none of them in it),
+// and the held-out validation talker (its whole voice), when installed.
+std::vector<std::string> validation_voices(const std::vector<std::string>& training);
+
 // A 64-bit mix of (seed, stream, index): independent streams of seeds from one user seed.
 uint64_t derive_seed(uint64_t seed, uint64_t stream, uint64_t index);
 

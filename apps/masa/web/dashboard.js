@@ -22,20 +22,47 @@ const thetaChart = makeChart(document.getElementById("theta"), "azimuth (°)",
   [{ label: "θ_corr", stroke: "#1f77b4", width: 2 }, { label: "reference", stroke: "#000", dash: [6, 4] }]);
 const statsByProcess = new Map();  // process name -> its agents' rows
 const qualData = { t: [], STOI: [], SDR: [] };
+// /STOI and /SDR arrive as separate events, so each series has a null wherever the other has a
+// value: spanGaps joins a series' own points (without it no segment has two ends and nothing
+// is drawn).
 const qualChart = makeChart(document.getElementById("quality"), "Q",
-  [{ label: "STOI", stroke: "#2ca02c", width: 2 }, { label: "SDR (dB)", stroke: "#ff7f0e", width: 2 }]);
+  [{ label: "STOI", stroke: "#2ca02c", width: 2, spanGaps: true },
+   { label: "SDR (dB)", stroke: "#ff7f0e", width: 2, spanGaps: true }]);
+
+// Pixels of each series' colour on a chart's canvas: the page reports what it drew (data-drawn-*)
+// so that a test can check every panel with data shows it.
+function drawnPixels(chart, colours) {
+  const cv = chart.root.querySelector("canvas");
+  const d = cv.getContext("2d").getImageData(0, 0, cv.width, cv.height).data;
+  return colours.map((hex) => {
+    const [r, g, b] = [1, 3, 5].map((i) => parseInt(hex.substr(i, 2), 16));
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (d[i + 3] > 200 && Math.abs(d[i] - r) + Math.abs(d[i + 1] - g) + Math.abs(d[i + 2] - b) < 30) n++;
+    }
+    return n;
+  });
+}
+function reportDrawn() {
+  const [theta] = drawnPixels(thetaChart, ["#1f77b4"]);
+  const [stoi, sdr] = drawnPixels(qualChart, ["#2ca02c", "#ff7f0e"]);
+  Object.assign(document.body.dataset, { drawnTheta: theta, drawnStoi: stoi, drawnSdr: sdr });
+}
 
 let redrawPending = false;
 function scheduleRedraw() {
   if (redrawPending) return;
   redrawPending = true;
-  requestAnimationFrame(() => {
+  // A timer, not requestAnimationFrame: headless browsers (and background tabs) may never run
+  // animation frames, and then nothing was drawn at all.
+  setTimeout(() => {
     redrawPending = false;
     thetaChart.setData([thetaData.t, thetaData.theta, thetaData.ref]);
     qualChart.setData([qualData.t, qualData.STOI, qualData.SDR]);
     drawPolar();
     document.getElementById("clock").textContent = "t = " + state.lastT.toFixed(1) + " s";
-  });
+    setTimeout(reportDrawn, 0);  // after uPlot's own (deferred) drawing
+  }, 50);
 }
 
 function drawPolar() {

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "libsvm_model_check.hpp"
+
 namespace masa::classification {
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -162,6 +164,7 @@ UrbanClassifier UrbanClassifier::load(const fs::path& model_file) {
                            std::to_string(c.mean_.size()));
   }
 
+  detail::check_libsvm_model_file(model_file);  // libsvm itself crashes on a truncated file
   svm_set_print_string_function(&quiet);
   c.model_.reset(svm_load_model(model_file.string().c_str()));
   if (!c.model_) throw fail(model_file, "not a readable libsvm model");

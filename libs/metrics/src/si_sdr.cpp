@@ -23,13 +23,17 @@ double compute(std::span<const T> s, std::span<const T> y) {
   }
   ms /= static_cast<double>(s.size());
   my /= static_cast<double>(s.size());
-  double ss = 0.0, sy = 0.0;
+  double ss = 0.0, sy = 0.0, yy = 0.0;
   for (size_t i = 0; i < s.size(); ++i) {
     const double a = static_cast<double>(s[i]) - ms, b = static_cast<double>(y[i]) - my;
     ss += a * a;
     sy += a * b;
+    yy += b * b;
   }
   if (ss == 0.0) throw MetricError("SI-SDR: the reference is constant (zero after mean removal)");
+  // A constant estimate has neither target nor error left after mean removal: 0/0, not the +inf
+  // that the error term alone would give.
+  if (yy == 0.0) throw MetricError("SI-SDR: the estimate is constant (zero after mean removal); SI-SDR is undefined");
   const double alpha = sy / ss;
   double target = 0.0, noise = 0.0;
   for (size_t i = 0; i < s.size(); ++i) {

@@ -1,0 +1,20 @@
+# The fresh-machine check: system paths the code reads come from packages setup.sh installs.
+add_test(NAME SetupInstallsEverySystemPathTheCodeReads
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_system_paths.sh" "${MASA_SOURCE_DIR}")
+set_tests_properties(SetupInstallsEverySystemPathTheCodeReads PROPERTIES LABELS unit TIMEOUT 60)
+# The check itself can fail: a tree whose code names the en language link (which only the
+# recommended package asterisk-core-sounds-en creates) and a path no package owns.
+set(bad_tree "${CMAKE_CURRENT_BINARY_DIR}/bad_tree")
+file(MAKE_DIRECTORY "${bad_tree}/scripts" "${bad_tree}/tests" "${bad_tree}/libs")
+file(COPY "${MASA_SOURCE_DIR}/scripts/setup.sh" DESTINATION "${bad_tree}/scripts")
+file(WRITE "${bad_tree}/tests/bad.cpp" "const char* a = \"/usr/share/asterisk/sounds/en/hello-world.g722\";\n")
+file(WRITE "${bad_tree}/libs/bad.cpp" "const char* b = \"/etc/hostname\";\n")
+add_test(NAME SetupPathCheckRefusesALanguageLinkAndAnUnownedPath
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_system_paths.sh" "${bad_tree}")
+set_tests_properties(SetupPathCheckRefusesALanguageLinkAndAnUnownedPath PROPERTIES LABELS unit TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "UNOWNED  /etc/hostname.*MISSING  /usr/share/asterisk/sounds/en/hello-world.g722")
+
+# cmake --install into a temporary prefix, then `masa demo` from there.
+add_test(NAME InstalledMasaRunsTheDemoFromItsPrefix
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh" "${CMAKE_BINARY_DIR}")
+set_tests_properties(InstalledMasaRunsTheDemoFromItsPrefix PROPERTIES LABELS integration TIMEOUT 300)
