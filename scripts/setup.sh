@@ -1,10 +1,22 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package MASA needs (non-interactive, idempotent), then configures
 # and builds into build/. Safe to run again: it installs only what is missing.
+#   scripts/setup.sh          the development profile (default): everything, tests, training
+#   scripts/setup.sh --run    for users who only run masa: no libtorch (masa-train), no Chromium,
+#                             Fast DDS, test or benchmark packages, and no tests or benchmarks built
 #   MASA_WERROR=ON   treat warnings as errors (CI)
 #   MASA_BUILD_DIR   build folder (default: build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+profile=dev
+for arg in "$@"; do
+  case "$arg" in
+    --run) profile=run ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    *) echo "setup: unknown option '$arg' (use --run or nothing)" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   # toolchain
@@ -12,19 +24,29 @@ packages=(
   # libraries (DESIGN §8)
   libfftw3-dev libeigen3-dev libsndfile1-dev libsoxr-dev libyaml-cpp-dev libspdlog-dev
   libcli11-dev nlohmann-json3-dev libssl-dev libsvm-dev libwebrtc-audio-processing-dev
-  libjack-jackd2-dev jackd2 cyclonedds-dev cyclonedds-tools libfastrtps-dev fastddsgen
+  libjack-jackd2-dev jackd2 cyclonedds-dev cyclonedds-tools
   tmux  # masa coord --tmux: one pane per agent
-  # reports (SVG → PNG figures, PNG decoding in their tests) and the dashboard (HTTP server,
-  # headless browser for its tests)
-  librsvg2-bin fonts-dejavu-core libpng-dev libcpp-httplib-dev chromium
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # reports (SVG → PNG figures) and the dashboard (HTTP server)
+  librsvg2-bin fonts-dejavu-core libcpp-httplib-dev
   # speech corpus (real recorded prompts; ru is for evaluation only) and its decoder
   ffmpeg asterisk-core-sounds-en-g722 asterisk-core-sounds-es-g722 asterisk-core-sounds-fr-g722
   asterisk-core-sounds-it-g722 asterisk-core-sounds-ru-g722
-  klettres-data ktuberling-data  # spoken letters, syllables, words: one talker per language folder
-  libzip-dev libtorch-dev libopenblas0-pthread  # nn: torch zip checkpoints; libtorch parity/training (OpenBLAS: 2-8x faster libtorch)
+  libzip-dev  # nn: torch zip checkpoints (masa convert-demucs)
 )
+# Development only: training, tests, benchmarks.
+dev_packages=(
+  libfastrtps-dev fastddsgen  # the DDS interoperability tests (Fast DDS beside Cyclone DDS)
+  libpng-dev chromium         # PNG decoding in the report tests; headless browser for the dashboard's
+  libgtest-dev libgmock-dev libbenchmark-dev
+  klettres-data ktuberling-data  # training talkers: spoken letters, syllables, words, one per language folder
+  libtorch-dev libopenblas0-pthread  # masa-train, libtorch parity (OpenBLAS: 2-8x faster libtorch)
+)
+cmake_flags=()
+if [ "$profile" = dev ]; then
+  packages+=("${dev_packages[@]}")
+else
+  cmake_flags+=(-DMASA_BUILD_TESTS=OFF -DMASA_BUILD_BENCHMARKS=OFF -DMASA_BUILD_TRAINING=OFF)
+fi
 
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
@@ -49,6 +71,6 @@ if [ ! -f apps/masa/web/node_modules/uplot/dist/uPlot.iife.min.js ] ||
 fi
 
 build_dir="${MASA_BUILD_DIR:-build}"
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMASA_WERROR="${MASA_WERROR:-OFF}" >/dev/null
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMASA_WERROR="${MASA_WERROR:-OFF}" ${cmake_flags[@]+"${cmake_flags[@]}"} >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
 echo "setup: built $build_dir/apps/masa/masa"

@@ -7,8 +7,10 @@
 set -euo pipefail
 src="${1:?usage: check_system_paths.sh SOURCE_DIR}"
 cd "$src"
-# The package list of setup.sh: the words of its packages=( ... ) array, comments removed.
-mapfile -t setup_pkgs < <(sed -n '/^packages=(/,/^)/p' scripts/setup.sh | sed 's/#.*//; s/packages=(//; s/)//' | tr ' ' '\n' | sed '/^$/d')
+# The package list of setup.sh's development profile (the one the tests run under): the words of
+# its packages=( ... ) and dev_packages=( ... ) arrays, comments removed.
+mapfile -t setup_pkgs < <(sed -n '/^packages=(/,/^)/p; /^dev_packages=(/,/^)/p' scripts/setup.sh |
+  sed 's/#.*//; s/^dev_packages=(//; s/^packages=(//; s/)//' | tr ' ' '\n' | sed '/^$/d')
 [ "${#setup_pkgs[@]}" -gt 10 ] || { echo "could not read the package list of scripts/setup.sh"; exit 1; }
 is_setup_pkg() {
   local p
