@@ -58,6 +58,18 @@ audio_io::AudioData load_input(const fs::path& path, const std::function<void(co
                                    (std::isnan(audio.samples[static_cast<size_t>(bad)]) ? "NaN" : "infinite") +
                                    "; the input must be finite");
   }
+  // Finite but absurd (a float WAV written in the wrong units): every agent would turn it into
+  // Inf/NaN and the run would "succeed" with nothing but NaN outputs.
+  constexpr float kMaxAbs = 1000.0f;  // +60 dB over full scale
+  for (size_t i = 0; i < audio.samples.size(); ++i) {
+    if (std::abs(audio.samples[i]) > kMaxAbs) {
+      const auto frame = static_cast<int64_t>(i) / audio.channels;
+      throw audio_io::AudioFileError(path.string() + ": sample " + std::to_string(frame) + " of channel " +
+                                     std::to_string(static_cast<int64_t>(i) % audio.channels) + " is " +
+                                     std::to_string(audio.samples[i]) +
+                                     "; input samples must lie within ±1000 (full scale is ±1)");
+    }
+  }
   if (audio.sample_rate != rt::kSampleRate) {
     if (notice) {
       notice(path.string() + ": sample rate " + std::to_string(audio.sample_rate) + " Hz, resampling to 48000 Hz");

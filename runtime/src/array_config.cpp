@@ -72,6 +72,11 @@ std::vector<std::string> names_in(const std::filesystem::path& dir) {
 ArrayGeometry parse_array(const std::string& text, const std::string& source) {
   YAML::Node root = yaml_detail::load_text(text, source);
   if (!root.IsMap()) fail(source, "(top level)", root, "expected a mapping with name and mics");
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "name" && k != "speed_of_sound" && k != "mics")
+      fail(source, k, kv.first, "unknown field (expected name, speed_of_sound, mics)");
+  }
   ArrayGeometry a;
   if (root["name"]) a.name = root["name"].as<std::string>();
   if (root["speed_of_sound"]) {
@@ -92,6 +97,10 @@ ArrayGeometry parse_array(const std::string& text, const std::string& source) {
       if (m.size() == 3) p.z = number_at(m[2], source, field + "[2]");
     } else if (m.IsMap()) {
       if (!m["x"] || !m["y"]) fail(source, field, m, "expected x and y (and optionally z)");
+      for (const auto& kv : m) {
+        const std::string k = kv.first.as<std::string>();
+        if (k != "x" && k != "y" && k != "z") fail(source, field + "." + k, kv.first, "unknown field (expected x, y, z)");
+      }
       p.x = number_at(m["x"], source, field + ".x");
       p.y = number_at(m["y"], source, field + ".y");
       if (m["z"]) p.z = number_at(m["z"], source, field + ".z");

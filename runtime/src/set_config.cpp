@@ -78,6 +78,11 @@ SetConfig parse_set(const std::string& text, const std::filesystem::path& source
       TopicSettings ts;
       const YAML::Node t = kv.second;
       if (!t.IsMap()) fail(source, field, t, "expected {latency: seconds, depth: count}");
+      for (const auto& f : t) {
+        const std::string k = f.first.as<std::string>();
+        if (k != "latency" && k != "depth" && k != "channels")
+          fail(source, field + "." + k, f.first, "unknown field (expected latency, depth, channels)");
+      }
       try {
         if (t["latency"]) ts.latency_s = t["latency"].as<double>();
         if (t["depth"]) ts.depth = t["depth"].as<size_t>();

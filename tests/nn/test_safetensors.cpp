@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "masa/nn/safetensors.hpp"
 
@@ -114,4 +115,16 @@ TEST(SafeTensors, MissingMetadataKeyIsNamed) {
   write_safetensors(p, {{"a", make({1}, 0)}}, {});
   const auto st = SafeTensors::load(p);
   EXPECT_THAT(error_of([&] { st.meta("architecture"); }), HasSubstr("metadata 'architecture' is missing"));
+}
+
+// A model with NaN weights gave 100 % NaN output with exit 0: the file is refused instead.
+TEST(SafeTensors, NonFiniteWeightsAreRefusedNamingTheTensor) {
+  const auto p = tmp("nan.safetensors");
+  auto bad = make({3}, 0.0f);
+  bad.data[2] = std::numeric_limits<float>::quiet_NaN();
+  write_safetensors(p, {{"a", make({2}, 1.0f)}, {"w", bad}}, {});
+  EXPECT_THAT(error_of([&] { SafeTensors::load(p); }), HasSubstr("tensor 'w': value 2 is NaN; the weights must be finite"));
+  bad.data[2] = std::numeric_limits<float>::infinity();
+  write_safetensors(p, {{"w", bad}}, {});
+  EXPECT_THAT(error_of([&] { SafeTensors::load(p); }), HasSubstr("value 2 is infinite"));
 }

@@ -53,6 +53,15 @@ TEST(ArrayConfig, ClearErrors) {
   EXPECT_EQ(error_of("mics:\n  - {x: 0}\n"), "arrays/x.yaml:2: mics[0]: expected x and y (and optionally z)");
   EXPECT_EQ(error_of("speed_of_sound: -3\nmics: [[0, 0]]\n"), "arrays/x.yaml:1: speed_of_sound: must be positive (m/s)");
   EXPECT_EQ(error_of("mics:\n  - [0, .nan]\n"), "arrays/x.yaml:2: mics[0][1]: expected a finite number, got '.nan'");
+  // Unknown keys were ignored silently (a typo'd field looked accepted).
+  EXPECT_EQ(error_of("name: x\nspeed_of_snd: 340\nmics: [[0, 0], [0.1, 0]]\n"),
+            "arrays/x.yaml:2: speed_of_snd: unknown field (expected name, speed_of_sound, mics)");
+  EXPECT_EQ(error_of("mics:\n  - {x: 0, y: 0, w: 1}\n  - [0.1, 0]\n"), "arrays/x.yaml:2: mics[0].w: unknown field (expected x, y, z)");
+  // Absurd geometry overflowed float-to-int lag conversions downstream.
+  EXPECT_EQ(error_of("mics:\n  - [0, 0]\n  - [1e30, 0]\n"),
+            "arrays/x.yaml:2: mics: mic 1 lies more than 10 m from the origin on an axis (coordinates are metres)");
+  EXPECT_EQ(error_of("speed_of_sound: 1e-9\nmics: [[0, 0], [0.1, 0]]\n"),
+            "arrays/x.yaml:2: mics: speed_of_sound must be within [100, 2000] m/s");
 }
 
 TEST(ArrayConfig, MissingFileNamesIt) {

@@ -1,6 +1,7 @@
 // `masa run` end to end through the real binary: outputs, manifest, and every bad input of the
 // spine issue — each with its message, a non-zero exit, and nothing half-written.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -143,6 +144,31 @@ TEST_F(MasaRun, NonFiniteSampleIsReportedWithItsPosition) {
   const Result r = masa_cmd(run_args(dir_ / "nan.wav"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("nan.wav: sample 24000 (t = 0.500000 s) of channel 2 is NaN"), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+// Finite but absurd samples (1e19) turned every output into NaN with exit 0.
+TEST_F(MasaRun, AbsurdSampleValuesAreRefused) {
+  AudioData a;
+  a.sample_rate = 48000;
+  a.channels = 3;
+  a.samples.assign(48000 * 3, 0.01f);
+  a.samples[1000 * 3 + 1] = 1e19f;
+  masa::audio_io::write_wav(dir_ / "huge.wav", a);
+  const Result r = masa_cmd(run_args(dir_ / "huge.wav"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("huge.wav: sample 1000 of channel 1 is "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("must lie within ±1000"), std::string::npos) << r.output;
+  expect_nothing_written();
+}
+
+// A FIFO as --input blocked forever.
+TEST_F(MasaRun, AFifoInputIsRefusedNotWaitedOn) {
+  const fs::path fifo = dir_ / "pipe.wav";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const Result r = masa_cmd(run_args(fifo));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("pipe.wav: not a regular file"), std::string::npos) << r.output;
   expect_nothing_written();
 }
 

@@ -55,6 +55,9 @@ TEST(SetConfig, ErrorsNameFileLineAndField) {
   EXPECT_EQ(error_of("agents: [a]\nwires: []\n"),
             "sets/x.yaml:2: wires: unknown field (expected name, description, array, agents, audio, topics)");
   EXPECT_EQ(error_of("agents: [a]\ntopics:\n  /t: {latency: -1}\n"), "sets/x.yaml:3: topics./t.latency: expected seconds in [0, 60]");
+  // An unknown key under topics: was ignored silently.
+  EXPECT_EQ(error_of("agents: [a]\ntopics:\n  /t: {latency: 0, deep: 5}\n"),
+            "sets/x.yaml:3: topics./t.deep: unknown field (expected latency, depth, channels)");
   EXPECT_EQ(error_of("agents: [a]\naudio:\n  - {from: input}\n"), "sets/x.yaml:3: audio[0]: expected {from: SOURCE, to: AGENT.PORT}");
   EXPECT_EQ(error_of("agents: [a\n"), error_of("agents: [a\n"));
   EXPECT_NE(error_of("agents: [a\n").find("not valid YAML"), std::string::npos);

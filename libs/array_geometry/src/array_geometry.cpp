@@ -32,10 +32,18 @@ std::optional<std::string> validate(const ArrayGeometry& array, int min_mics) {
   if (!(array.speed_of_sound > 0.0) || !std::isfinite(array.speed_of_sound)) {
     return "speed_of_sound must be a positive number of m/s";
   }
+  // Bounds that keep every lag in samples far inside an int (absurd values overflowed the
+  // float-to-int conversions downstream): air and water, an array not a building.
+  if (array.speed_of_sound < 100.0 || array.speed_of_sound > 2000.0) {
+    return "speed_of_sound must be within [100, 2000] m/s";
+  }
   for (int m = 0; m < array.mic_count(); ++m) {
     const auto& p = array.mics[static_cast<size_t>(m)];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
       return "mic " + std::to_string(m) + " has a non-finite coordinate";
+    }
+    if (std::abs(p.x) > 10.0 || std::abs(p.y) > 10.0 || std::abs(p.z) > 10.0) {
+      return "mic " + std::to_string(m) + " lies more than 10 m from the origin on an axis (coordinates are metres)";
     }
   }
   for (int a = 0; a < array.mic_count(); ++a) {

@@ -22,6 +22,10 @@ SNDFILE* open_for_reading(const std::filesystem::path& path, SF_INFO& info) {
   if (std::filesystem::is_directory(path, ec)) {
     throw AudioFileError(path.string() + ": is a directory, expected an audio file");
   }
+  // A FIFO (or a device) would block the read forever or give a stream of unknown length.
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw AudioFileError(path.string() + ": not a regular file (a FIFO, socket or device cannot be read as a recording)");
+  }
   info = {};
   SNDFILE* f = sf_open(path.c_str(), SFM_READ, &info);
   if (f == nullptr) {

@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstring>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -88,6 +89,13 @@ SafeTensors SafeTensors::load(const std::filesystem::path& path) {
     f.seekg(static_cast<std::streamoff>(data_start + b));
     f.read(reinterpret_cast<char*>(t.data.data()), static_cast<std::streamsize>(e - b));
     if (!f) throw WeightError(what + ": read failed (truncated file)");
+    // A NaN or infinite weight turns every output into NaN: refuse the file, not the audio.
+    for (size_t i = 0; i < t.data.size(); ++i) {
+      if (!std::isfinite(t.data[i])) {
+        throw WeightError(what + ": value " + std::to_string(i) + " is " + (std::isnan(t.data[i]) ? "NaN" : "infinite") +
+                          "; the weights must be finite");
+      }
+    }
     st.tensors_.emplace(name, std::move(t));
   }
   return st;
