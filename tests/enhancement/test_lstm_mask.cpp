@@ -29,7 +29,8 @@ LstmMaskConfig small(int inputs = 1) {
   c.hidden = 24;
   c.layers = 2;
   c.inputs = inputs;
-  c.initial_gain_bias = 0.0;  // gains around 0.5: the model changes the signal
+  c.max_gain = 1.0;  // gains in [0, 1], around 0.5: the model changes the signal and only takes away
+  c.initial_gain = 0.5;
   return c;
 }
 
@@ -149,6 +150,9 @@ TEST(LstmMask, BadWeightFilesAreRefusedWithTheKeyNamed) {
   auto m4 = meta;
   m4["architecture"] = "lstmmaskmix";
   refuse(m4, state, "does not match inputs");
+  auto m5 = meta;
+  m5["max_gain"] = "0.5";
+  refuse(m5, state, "max_gain: must be in [1, 1000]");
   auto s2 = state;
   s2.erase("output.bias");
   refuse(meta, s2, "output.bias");

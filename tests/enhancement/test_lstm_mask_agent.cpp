@@ -16,7 +16,8 @@ std::filesystem::path write_mask_model(int inputs, const std::string& name) {
   c.n_fft = 256;
   c.hidden = 16;
   c.inputs = inputs;
-  c.initial_gain_bias = 0.0;
+  c.max_gain = 1.0;
+  c.initial_gain = 0.5;
   const auto p = test::scratch_dir() / name;
   nn::write_safetensors(p, enhancement::lstm_mask_random_state(c, 3), c.to_metadata());
   return p;

@@ -26,7 +26,8 @@ TEST(LstmMaskParity, EngineStreamingEqualsTheTorchModel) {
     c.hidden = 48;
     c.layers = 2;
     c.inputs = inputs;
-    c.initial_gain_bias = 0.0;
+    c.max_gain = 4.0;  // gains above 1 too
+    c.initial_gain = 2.0;
     const auto state = enhancement::lstm_mask_random_state(c, 11);
     training::LstmMaskTorch model(c);
     model->load_state(state);

@@ -57,7 +57,7 @@ torch::Tensor LstmMaskTorchImpl::forward(const torch::Tensor& m_in, const torch:
   }
   auto h = torch::relu(input->forward(feat));
   h = std::get<0>(lstm->forward(h));
-  const auto gains = torch::sigmoid(output->forward(h));  // (B, K+1, bins)
+  const auto gains = cfg.max_gain * torch::sigmoid(output->forward(h));  // (B, K+1, bins)
   const auto y_frames = torch::fft::irfft(X * gains, n, -1) * window;  // (B, K+1, n)
   const auto y = F::fold(y_frames.transpose(1, 2),
                          F::FoldFuncOptions({1, padded}, {1, n}).stride({1, hop}))

@@ -19,7 +19,13 @@ void LstmMaskConfig::validate() const {
   if (inputs != 1 && inputs != 2) bad("inputs", "must be 1 (lstmmask) or 2 (lstmmaskmix)");
   if (sample_rate < 1000 || sample_rate > 192000) bad("sample_rate", "must be in [1000, 192000]");
   if (!(mean_time_s > 0.0) || !std::isfinite(mean_time_s)) bad("mean_time_s", "must be a positive number");
-  if (!std::isfinite(initial_gain_bias)) bad("initial_gain_bias", "must be finite");
+  if (!(max_gain >= 1.0 && max_gain <= 1000.0)) bad("max_gain", "must be in [1, 1000]");
+  if (!(initial_gain > 0.0 && initial_gain < max_gain)) bad("initial_gain", "must be in (0, max_gain)");
+}
+
+double LstmMaskConfig::initial_bias() const {
+  const double p = initial_gain / max_gain;
+  return std::log(p / (1.0 - p));
 }
 
 double LstmMaskConfig::mean_decay() const {
@@ -43,7 +49,8 @@ std::map<std::string, std::string> LstmMaskConfig::to_metadata() const {
           {"inputs", std::to_string(inputs)},
           {"sample_rate", std::to_string(sample_rate)},
           {"mean_time_s", num(mean_time_s)},
-          {"initial_gain_bias", num(initial_gain_bias)}};
+          {"max_gain", num(max_gain)},
+          {"initial_gain", num(initial_gain)}};
 }
 
 LstmMaskConfig LstmMaskConfig::from_metadata(const nn::SafeTensors& st) {
@@ -79,7 +86,8 @@ LstmMaskConfig LstmMaskConfig::from_metadata(const nn::SafeTensors& st) {
   c.inputs = integer("inputs");
   c.sample_rate = integer("sample_rate");
   c.mean_time_s = real("mean_time_s");
-  if (st.metadata().count("initial_gain_bias")) c.initial_gain_bias = real("initial_gain_bias");
+  c.max_gain = real("max_gain");
+  if (st.metadata().count("initial_gain")) c.initial_gain = real("initial_gain");
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {
@@ -130,7 +138,7 @@ std::map<std::string, nn::Tensor> lstm_mask_random_state(const LstmMaskConfig& c
   }
   make("output.weight", {c.bins(), h}, lb);
   make("output.bias", {c.bins()}, 0.0);
-  for (auto& v : out.at("output.bias").data) v = static_cast<float>(c.initial_gain_bias);
+  for (auto& v : out.at("output.bias").data) v = static_cast<float>(c.initial_bias());
   return out;
 }
 
@@ -241,8 +249,9 @@ void LstmMask::run_frame(float dry) {
   w.output.forward(hidden_out_.data(), 1, gains_.data(), gemm_);
   // Masked spectrum back to time, synthesis window and 1/n (FFTW's inverse is unscaled).
   std::complex<float>* y = fft_->freq();
+  const auto max_gain = static_cast<float>(c.max_gain);
   for (int b = 0; b < bins; ++b) {
-    const float g = dry + (1.0f - dry) * nn::sigmoid(gains_[static_cast<size_t>(b)]);
+    const float g = dry + (1.0f - dry) * max_gain * nn::sigmoid(gains_[static_cast<size_t>(b)]);
     y[b] = g * spec_t_[static_cast<size_t>(b)];
   }
   fft_->inverse();

@@ -3,7 +3,9 @@
 // of n_fft samples (sqrt-Hann window, hop n_fft/2) is taken every hop; its log power spectrum,
 // less a running mean of the frame's mean log power (so the model sees the spectrum's shape, not
 // the input level), goes through Linear → ReLU → LSTM (unidirectional, state carried) → Linear →
-// sigmoid, giving a gain in [0, 1] per bin that multiplies the target spectrum; overlap-add of
+// max_gain·sigmoid, giving a gain in [0, max_gain] per bin that multiplies the target spectrum
+// (above 1 where the beamformer's phase mask took too much: it attenuates rejected bins by its
+// mag_mult, 0.1 in the shipped sets, so max_gain 10 can undo a rejection); overlap-add of
 // the inverse transforms gives the output. With a gain of 1 the output is the input delayed by
 // latency() = n_fft − 1 samples (sqrt-Hann² at half overlap sums to one; a sample is final once
 // the frame after the one that first holds it is complete), so there are no block edges and
@@ -38,7 +40,8 @@ struct LstmMaskConfig {
   int inputs = 1;  // 1: target beam; 2: target and interference beams (lstmmaskmix)
   int sample_rate = 16000;
   double mean_time_s = 1.0;  // time constant of the running mean of the log power
-  double initial_gain_bias = 3.0;  // output bias at initialisation: gains start near σ(3) = 0.95
+  double max_gain = 10.0;          // gains lie in [0, max_gain]
+  double initial_gain = 0.95;      // gain of every bin at initialisation (the output bias)
 
   // Throws std::invalid_argument naming the bad field.
   void validate() const;
@@ -48,6 +51,8 @@ struct LstmMaskConfig {
   // Per-frame factor of the running mean: exp(−hop / (rate · mean_time_s)).
   double mean_decay() const;
   const char* arch() const { return inputs == 2 ? kArchLstmMaskMix : kArchLstmMask; }
+  // The output bias that gives initial_gain: logit(initial_gain / max_gain).
+  double initial_bias() const;
 
   std::map<std::string, std::string> to_metadata() const;
   // Throws nn::WeightError naming the missing or bad key.
@@ -67,7 +72,7 @@ struct LstmMaskWeights {
 };
 
 // Deterministic PyTorch-style initialisation (uniform ±1/√fan_in), the output bias set to
-// initial_gain_bias: for tests and as the trainer's starting point.
+// initial_bias(): for tests and as the trainer's starting point.
 std::map<std::string, nn::Tensor> lstm_mask_random_state(const LstmMaskConfig& c, uint64_t seed);
 
 // The log-power features of one frame's spectrum (the trainer computes the same): log(|X|² + floor).
