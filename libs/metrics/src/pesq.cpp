@@ -1,0 +1,138 @@
+// PESQ's entry points: input checks, the signal layout, the order of the stages, the mappings.
+#include "masa/metrics/pesq.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "pesq_internal.hpp"
+
+namespace masa::metrics {
+
+namespace pi = pesq_internal;
+
+namespace pesq_internal {
+
+Layout layout_for(int rate) {
+  Layout l;
+  l.rate = rate;
+  l.window = rate / 250;     // 4 ms
+  l.lead = 75 * l.window;    // 300 ms
+  l.tail = 320 * rate / 1000;
+  l.align_fft = rate / 1000 * 64;
+  l.frame = 8 * l.window;    // 32 ms
+  return l;
+}
+
+Padded pad(std::span<const double> samples, const Layout& l) {
+  Padded p;
+  p.span = static_cast<long>(samples.size()) + 2 * l.lead;
+  p.x.assign(static_cast<size_t>(p.span + l.tail), 0.0);
+  std::copy(samples.begin(), samples.end(), p.x.begin() + l.lead);
+  return p;
+}
+
+}  // namespace pesq_internal
+
+namespace {
+
+std::string rate_text(int rate) { return std::to_string(rate) + " Hz"; }
+
+void check_rates(int ref_rate, int deg_rate, PesqMode mode) {
+  if (ref_rate != deg_rate)
+    throw MetricError("pesq: the reference is at " + rate_text(ref_rate) + " but the degraded signal at " +
+                      rate_text(deg_rate) + " (the rates must match)");
+  if (ref_rate != 8000 && ref_rate != 16000)
+    throw MetricError("pesq: unsupported sample rate " + rate_text(ref_rate) + " (8000 or 16000 Hz)");
+  if (mode == PesqMode::wideband && ref_rate != 16000)
+    throw MetricError("pesq: wideband mode (P.862.2) needs 16000 Hz, got " + rate_text(ref_rate));
+}
+
+template <typename T>
+std::vector<double> checked_copy(std::span<const T> x, int rate, const char* what) {
+  if (static_cast<long>(x.size()) < rate / 4)
+    throw MetricError(std::string("pesq: the ") + what + " is shorter than 0.25 s (" + std::to_string(x.size()) +
+                      " samples at " + rate_text(rate) + ", at least " + std::to_string(rate / 4) + " needed)");
+  std::vector<double> out(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i]))
+      throw MetricError(std::string("pesq: the ") + what + " has a non-finite sample at index " + std::to_string(i));
+    out[i] = static_cast<double>(x[i]);
+  }
+  return out;
+}
+
+// The two signals level-aligned and filtered for the listening path, and the alignment's result.
+struct Prepared {
+  pi::Layout layout;
+  pi::Padded ref, deg;
+  std::vector<pi::Utterance> utterances;
+};
+
+Prepared prepare(const std::vector<double>& ref, const std::vector<double>& deg, int rate, PesqMode mode) {
+  Prepared p;
+  p.layout = pi::layout_for(rate);
+  const pi::Layout& l = p.layout;
+  p.ref = pi::pad(ref, l);
+  p.deg = pi::pad(deg, l);
+  const long longest = std::max(p.ref.span, p.deg.span);
+  if (pi::align_level(p.ref, longest, l) <= 0.0)
+    throw MetricError("pesq: the reference is silent (no power in the 350-3250 Hz speech band)");
+  pi::align_level(p.deg, longest, l);
+  pi::apply_input_filter(p.ref, mode, l);
+  pi::apply_input_filter(p.deg, mode, l);
+  p.utterances = pi::align_utterances(pi::alignment_copy(p.ref, l), pi::alignment_copy(p.deg, l), l);
+  if (p.utterances.empty()) throw MetricError("pesq: no speech found in the reference (no utterance detected)");
+  return p;
+}
+
+template <typename T>
+PesqResult run(std::span<const T> ref, int ref_rate, std::span<const T> deg, int deg_rate, PesqMode mode) {
+  check_rates(ref_rate, deg_rate, mode);
+  Prepared p = prepare(checked_copy(ref, ref_rate, "reference"), checked_copy(deg, deg_rate, "degraded signal"),
+                       ref_rate, mode);
+  // The model reads both signals over the longer one's length, the shorter padded with zeros.
+  const long longest = std::max(p.ref.span, p.deg.span);
+  for (pi::Padded* s : {&p.ref, &p.deg}) {
+    s->span = longest;
+    s->x.resize(static_cast<size_t>(longest + p.layout.tail), 0.0);
+  }
+  PesqResult r;
+  r.raw = pi::perceptual_score(p.ref, p.deg, p.utterances, p.layout);
+  r.mos_lqo = mode == PesqMode::narrowband ? pesq_nb_mos_lqo(r.raw) : pesq_wb_mos_lqo(r.raw);
+  return r;
+}
+
+}  // namespace
+
+double pesq_nb_mos_lqo(double raw) { return 0.999 + 4.0 / (1.0 + std::exp(-1.4945 * raw + 4.6607)); }
+double pesq_wb_mos_lqo(double raw) { return 0.999 + 4.0 / (1.0 + std::exp(-1.3669 * raw + 3.8224)); }
+
+PesqResult pesq(std::span<const float> ref, int ref_rate, std::span<const float> deg, int deg_rate, PesqMode mode) {
+  return run(ref, ref_rate, deg, deg_rate, mode);
+}
+PesqResult pesq(std::span<const float> ref, std::span<const float> deg, int rate, PesqMode mode) {
+  return run(ref, rate, deg, rate, mode);
+}
+PesqResult pesq(std::span<const double> ref, std::span<const double> deg, int rate, PesqMode mode) {
+  return run(ref, rate, deg, rate, mode);
+}
+
+namespace pesq_stages {
+
+std::vector<AlignedUtterance> align(std::span<const float> ref, std::span<const float> deg, int rate, PesqMode mode) {
+  check_rates(rate, rate, mode);
+  const Prepared p = prepare(checked_copy(ref, rate, "reference"), checked_copy(deg, rate, "degraded signal"), rate, mode);
+  std::vector<AlignedUtterance> out;
+  for (const pi::Utterance& u : p.utterances) {
+    const double to_s = static_cast<double>(p.layout.window) / rate;
+    out.push_back({static_cast<double>(u.start - 75) * to_s, static_cast<double>(u.end - 75) * to_s, u.delay,
+                   u.confidence});
+  }
+  return out;
+}
+
+}  // namespace pesq_stages
+
+}  // namespace masa::metrics
