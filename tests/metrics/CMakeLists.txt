@@ -1,5 +1,5 @@
 masa_test(test_metrics
-  SOURCES test_stoi.cpp test_sdr.cpp test_doa_error.cpp test_alignment.cpp
+  SOURCES test_stoi.cpp test_sdr.cpp test_doa_error.cpp test_alignment.cpp test_pesq.cpp
   DEPS masa::metrics masa::audio_io nlohmann_json::nlohmann_json
   LABELS unit)
 # The commands in-process (so the test-only agents of tests/test_agents are available).

@@ -79,7 +79,8 @@ Prepared prepare(const std::vector<double>& ref, const std::vector<double>& deg,
   const long longest = std::max(p.ref.span, p.deg.span);
   if (pi::align_level(p.ref, longest, l) <= 0.0)
     throw MetricError("pesq: the reference is silent (no power in the 350-3250 Hz speech band)");
-  pi::align_level(p.deg, longest, l);
+  if (pi::align_level(p.deg, longest, l) <= 0.0)
+    throw MetricError("pesq: the degraded signal is silent (no power in the 350-3250 Hz speech band)");
   pi::apply_input_filter(p.ref, mode, l);
   pi::apply_input_filter(p.deg, mode, l);
   p.utterances = pi::align_utterances(pi::alignment_copy(p.ref, l), pi::alignment_copy(p.deg, l), l);

@@ -150,7 +150,8 @@ Envelope speech_envelope(const Padded& s, const Layout& l) {
 long envelope_lag(const std::vector<double>& ref, long r0, long nr, const std::vector<double>& deg, long d0, long nd) {
   if (nr <= 1 || nd <= 1) return 0;
   const long n = 2 * next_pow2(std::max(nr, nd));
-  detail::RealFft a(static_cast<size_t>(n)), b(static_cast<size_t>(n));
+  detail::RealFft& a = cached_fft(n, kEnvelopeSlot);
+  detail::RealFft& b = cached_fft(n, kEnvelopeSlot + 1);
   std::fill(a.time(), a.time() + n, 0.0);
   std::fill(b.time(), b.time() + n, 0.0);
   for (long i = 0; i < nr; ++i) a.time()[i] = ref[r0 + i];
@@ -188,7 +189,7 @@ long envelope_delay(const Envelope& ref, const Envelope& deg, long start, long e
 class FrameCorrelator {
  public:
   explicit FrameCorrelator(long n)
-      : n_(n), ref_(static_cast<size_t>(n)), deg_(static_cast<size_t>(n)), window_(static_cast<size_t>(n)) {
+      : n_(n), ref_(cached_fft(n, kFrameSlot)), deg_(cached_fft(n, kFrameSlot + 1)), window_(static_cast<size_t>(n)) {
     for (long i = 0; i < n; ++i) window_[i] = 0.5 * (1.0 - std::cos(2.0 * M_PI * static_cast<double>(i) / n));
   }
   long size() const { return n_; }
@@ -208,7 +209,7 @@ class FrameCorrelator {
 
  private:
   long n_;
-  detail::RealFft ref_, deg_;
+  detail::RealFft &ref_, &deg_;
   std::vector<double> window_;
 };
 

@@ -1,7 +1,12 @@
 // PESQ's level alignment and filters: the FFT-domain filters given as (Hz, dB) curves, the
 // wideband high-pass, and the pre-filter of the time alignment.
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <tuple>
 
 #include "fft_plan.hpp"
 #include "pesq_internal.hpp"
@@ -62,26 +67,57 @@ double curve_db(const Curve& c, double f) {
   return ((f - a.hz) * b.db + (b.hz - f) * a.db) / (b.hz - a.hz);
 }
 
-// Filters x[begin, begin + count) by the curve, normalised to 0 dB at 1 kHz, through one FFT of
-// the next power of two (the zeros after the signal absorb the filter's spread).
-void filter_by_curve(std::vector<double>& x, long begin, long count, const Curve& curve, int rate) {
-  const long n = next_pow2(count);
-  detail::RealFft fft(static_cast<size_t>(n));
-  double* t = fft.time();
-  for (long i = 0; i < n; ++i) t[i] = i < count ? x[static_cast<size_t>(begin + i)] : 0.0;
-  fft.forward();
-  const double gain_1k = curve_db(curve, 1000.0);
-  auto* f = fft.freq();
-  for (long k = 0; k <= n / 2; ++k) {
-    const double db = curve_db(curve, static_cast<double>(k) * rate / static_cast<double>(n)) - gain_1k;
-    f[k] *= std::pow(10.0, db / 20.0) / static_cast<double>(n);  // 1/n: FFTW's inverse is unscaled
+// The curve's gains at the n/2 + 1 bins of an n-point FFT, normalised to 0 dB at 1 kHz (both
+// signals of a call, and the calls after, share them).
+const std::vector<double>& curve_gains(const Curve& curve, long n, int rate) {
+  thread_local std::map<std::tuple<const Curve*, long, int>, std::vector<double>> cache;
+  auto [it, added] = cache.try_emplace({&curve, n, rate});
+  if (added) {
+    const double gain_1k = curve_db(curve, 1000.0);
+    it->second.resize(static_cast<size_t>(n / 2 + 1));
+    for (long k = 0; k <= n / 2; ++k) {
+      const double db = curve_db(curve, static_cast<double>(k) * rate / static_cast<double>(n)) - gain_1k;
+      it->second[k] = std::pow(10.0, db / 20.0) / static_cast<double>(n);  // 1/n: FFTW's inverse is unscaled
+    }
   }
+  return it->second;
+}
+
+// x[begin, begin + count) filtered by the curve through one FFT of the next power of two (the
+// zeros after the signal absorb the filter's spread); the result is the returned buffer's first
+// count values, valid until the next transform of that size.
+const double* curve_filtered(const std::vector<double>& x, long begin, long count, const Curve& curve, int rate) {
+  const long n = next_pow2(count);
+  detail::RealFft& fft = cached_fft(n, kCurveSlot);
+  double* t = fft.time();
+  std::copy(x.begin() + begin, x.begin() + begin + count, t);
+  std::fill(t + count, t + n, 0.0);
+  fft.forward();
+  const std::vector<double>& gains = curve_gains(curve, n, rate);
+  auto* f = fft.freq();
+  for (long k = 0; k <= n / 2; ++k) f[k] *= gains[k];
   fft.inverse();
-  for (long i = 0; i < count; ++i) x[static_cast<size_t>(begin + i)] = t[i];
+  return t;
 }
 
 // The samples plus the tail: the stretch the FFT filters work on.
 long filtered_count(const Padded& s, const Layout& l) { return s.span - 2 * l.lead + l.tail; }
+
+template <size_t N>
+void run_cascade(const double* c, std::span<double> x) {
+  std::array<double, N> w1{}, w2{};  // direct form II state per section
+  for (double& v : x) {
+    double y = v;
+    for (size_t k = 0; k < N; ++k) {
+      const double* s = c + 5 * k;
+      const double w0 = y - s[3] * w1[k] - s[4] * w2[k];
+      y = s[0] * w0 + s[1] * w1[k] + s[2] * w2[k];
+      w2[k] = w1[k];
+      w1[k] = w0;
+    }
+    v = y;
+  }
+}
 
 }  // namespace
 
@@ -92,25 +128,27 @@ long next_pow2(long n) {
 }
 
 void biquad_cascade(std::span<const double> sections, std::span<double> x) {
-  for (size_t s = 0; s + 5 <= sections.size(); s += 5) {
-    const double b0 = sections[s], b1 = sections[s + 1], b2 = sections[s + 2];
-    const double a1 = sections[s + 3], a2 = sections[s + 4];
-    double w1 = 0.0, w2 = 0.0;  // direct form II state
-    for (double& v : x) {
-      const double w0 = v - a1 * w1 - a2 * w2;
-      v = b0 * w0 + b1 * w1 + b2 * w2;
-      w2 = w1;
-      w1 = w0;
-    }
+  // Sample by sample through all sections: one pass over the data, the sections' recursions overlap.
+  switch (sections.size() / 5) {
+    case 1: return run_cascade<1>(sections.data(), x);
+    case 8: return run_cascade<8>(sections.data(), x);
+    case 12: return run_cascade<12>(sections.data(), x);
+    default: throw std::logic_error("pesq: biquad_cascade supports 1, 8 or 12 sections");
   }
 }
 
+detail::RealFft& cached_fft(long n, int slot) {
+  thread_local std::map<std::pair<long, int>, std::unique_ptr<detail::RealFft>> pool;
+  auto& fft = pool[{n, slot}];
+  if (!fft) fft = std::make_unique<detail::RealFft>(static_cast<size_t>(n));
+  return *fft;
+}
+
 double align_level(Padded& s, long longest_span, const Layout& l) {
-  std::vector<double> band(s.x);
   const long count = filtered_count(s, l);
-  filter_by_curve(band, l.lead, count, kLevelBand, l.rate);
+  const double* band = curve_filtered(s.x, l.lead, count, kLevelBand, l.rate);
   double energy = 0.0;
-  for (long i = l.lead; i < l.lead + count; ++i) energy += band[static_cast<size_t>(i)] * band[static_cast<size_t>(i)];
+  for (long i = 0; i < count; ++i) energy += band[i] * band[i];
   // Averaged over the longer signal's length, so a shorter signal is not scaled up for being short.
   const double power = energy / static_cast<double>(longest_span - 2 * l.lead + l.tail);
   if (power > 0.0) {
@@ -122,7 +160,9 @@ double align_level(Padded& s, long longest_span, const Layout& l) {
 
 void apply_input_filter(Padded& s, PesqMode mode, const Layout& l) {
   if (mode == PesqMode::narrowband) {
-    filter_by_curve(s.x, l.lead, filtered_count(s, l), kIrsReceive, l.rate);
+    const long count = filtered_count(s, l);
+    const double* y = curve_filtered(s.x, l.lead, count, kIrsReceive, l.rate);
+    std::copy(y, y + count, s.x.begin() + l.lead);
     return;
   }
   // Wideband: fade the first and last 15 samples in and out over 16 steps, then high-pass the

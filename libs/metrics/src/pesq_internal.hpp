@@ -3,6 +3,7 @@
 #include <span>
 #include <vector>
 
+#include "fft_plan.hpp"
 #include "masa/metrics/pesq.hpp"
 #include "masa/metrics/pesq_stages.hpp"
 
@@ -72,7 +73,13 @@ double perceptual_score(const Padded& ref, const Padded& deg, const std::vector<
 
 // --- shared helpers ------------------------------------------------------------------------------
 long next_pow2(long n);
-// Runs a cascade of biquads [b0 b1 b2 a1 a2] (a0 = 1) over x in place, from zero state.
+// Runs a cascade of biquads [b0 b1 b2 a1 a2] (a0 = 1) over x in place, from zero state (1, 8 or 12
+// sections).
 void biquad_cascade(std::span<const double> sections, std::span<double> x);
+// This thread's FFT of size n, kept between calls: planning (even FFTW_ESTIMATE) costs more than
+// the transforms at the file-long sizes. `slot` tells apart transforms of one size used together.
+detail::RealFft& cached_fft(long n, int slot);
+// The slots of the stages (each stage's transforms are its own, whatever their sizes).
+constexpr int kCurveSlot = 0, kEnvelopeSlot = 1, kFrameSlot = 3, kAnalyserSlot = 5, kMagnitudeSlot = 6;
 
 }  // namespace masa::metrics::pesq_internal

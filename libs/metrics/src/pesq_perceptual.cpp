@@ -31,7 +31,7 @@ struct Spectrogram {
 class FrameAnalyser {
  public:
   FrameAnalyser(const BandModel& m, long n)
-      : model_(m), fft_(static_cast<size_t>(n)), window_(static_cast<size_t>(n)), bins_(static_cast<size_t>(n / 2)) {
+      : model_(m), fft_(cached_fft(n, kAnalyserSlot)), window_(static_cast<size_t>(n)), bins_(static_cast<size_t>(n / 2)) {
     for (long i = 0; i < n; ++i) window_[i] = 0.5 * (1.0 - std::cos(2.0 * M_PI * static_cast<double>(i) / n));
   }
   void operator()(const double* x, double* bands) {
@@ -44,7 +44,7 @@ class FrameAnalyser {
 
  private:
   const BandModel& model_;
-  detail::RealFft fft_;
+  detail::RealFft& fft_;
   std::vector<double> window_, bins_;
 };
 
@@ -179,7 +179,8 @@ std::pair<long, double> magnitude_lag(const std::vector<double>& x, const std::v
   for (long i = 0; i < n; ++i) ex += x[i] * x[i], ey += y[i] * y[i];
   // The standard skips nearly silent stretches (power per transform sample at most 1e-6).
   if (ex / static_cast<double>(m) <= 1e-6 || ey / static_cast<double>(m) <= 1e-6) return {0, 0.0};
-  detail::RealFft a(static_cast<size_t>(m)), b(static_cast<size_t>(m));
+  detail::RealFft& a = cached_fft(m, kMagnitudeSlot);
+  detail::RealFft& b = cached_fft(m, kMagnitudeSlot + 1);
   for (long i = 0; i < m; ++i) {
     a.time()[i] = i < n ? std::fabs(x[i]) : 0.0;
     b.time()[i] = i < n ? std::fabs(y[i]) : 0.0;

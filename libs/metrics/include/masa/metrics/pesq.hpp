@@ -28,7 +28,8 @@ struct PesqResult {
 // needs 16000). They may differ in length: the shorter is padded with zeros, as the standard
 // does. The input's overall gain does not matter (each signal is scaled to the standard's level).
 // Throws MetricError for an unsupported or mismatched rate, wideband at 8 kHz, a signal shorter
-// than 0.25 s, non-finite samples, or a reference without speech.
+// than 0.25 s, non-finite samples, a reference without speech, or a signal without any power in
+// the 350-3250 Hz band the level is measured in (the standard cannot scale it).
 PesqResult pesq(std::span<const float> ref, std::span<const float> deg, int rate, PesqMode mode);
 PesqResult pesq(std::span<const float> ref, int ref_rate, std::span<const float> deg, int deg_rate, PesqMode mode);
 PesqResult pesq(std::span<const double> ref, std::span<const double> deg, int rate, PesqMode mode);
