@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pesq_internal.hpp"
@@ -14,6 +15,11 @@ namespace pi = pesq_internal;
 
 namespace pesq_internal {
 
+Workspace& thread_workspace() {
+  thread_local Workspace ws;
+  return ws;
+}
+
 Layout layout_for(int rate) {
   Layout l;
   l.rate = rate;
@@ -23,14 +29,6 @@ Layout layout_for(int rate) {
   l.align_fft = rate / 1000 * 64;
   l.frame = 8 * l.window;    // 32 ms
   return l;
-}
-
-Padded pad(std::span<const double> samples, const Layout& l) {
-  Padded p;
-  p.span = static_cast<long>(samples.size()) + 2 * l.lead;
-  p.x.assign(static_cast<size_t>(p.span + l.tail), 0.0);
-  std::copy(samples.begin(), samples.end(), p.x.begin() + l.lead);
-  return p;
 }
 
 }  // namespace pesq_internal
@@ -49,58 +47,61 @@ void check_rates(int ref_rate, int deg_rate, PesqMode mode) {
     throw MetricError("pesq: wideband mode (P.862.2) needs 16000 Hz, got " + rate_text(ref_rate));
 }
 
+// The signal in the standard's layout (into p), after checking its length and values.
 template <typename T>
-std::vector<double> checked_copy(std::span<const T> x, int rate, const char* what) {
+void checked_pad(std::span<const T> x, int rate, const char* what, pi::Padded& p) {
   if (static_cast<long>(x.size()) < rate / 4)
     throw MetricError(std::string("pesq: the ") + what + " is shorter than 0.25 s (" + std::to_string(x.size()) +
                       " samples at " + rate_text(rate) + ", at least " + std::to_string(rate / 4) + " needed)");
-  std::vector<double> out(x.size());
+  const pi::Layout l = pi::layout_for(rate);
+  p.span = static_cast<long>(x.size()) + 2 * l.lead;
+  p.x.assign(static_cast<size_t>(p.span + l.tail), 0.0);
   for (size_t i = 0; i < x.size(); ++i) {
     if (!std::isfinite(x[i]))
       throw MetricError(std::string("pesq: the ") + what + " has a non-finite sample at index " + std::to_string(i));
-    out[i] = static_cast<double>(x[i]);
+    p.x[static_cast<size_t>(l.lead) + i] = static_cast<double>(x[i]);
   }
-  return out;
 }
 
-// The two signals level-aligned and filtered for the listening path, and the alignment's result.
-struct Prepared {
-  pi::Layout layout;
-  pi::Padded ref, deg;
-  std::vector<pi::Utterance> utterances;
-};
-
-Prepared prepare(const std::vector<double>& ref, const std::vector<double>& deg, int rate, PesqMode mode) {
-  Prepared p;
-  p.layout = pi::layout_for(rate);
-  const pi::Layout& l = p.layout;
-  p.ref = pi::pad(ref, l);
-  p.deg = pi::pad(deg, l);
-  const long longest = std::max(p.ref.span, p.deg.span);
-  if (pi::align_level(p.ref, longest, l) <= 0.0)
+// Levels both signals (in ws.ref and ws.deg), filters them for the listening path, and aligns
+// them in time.
+std::vector<pi::Utterance> prepare(pi::Workspace& ws, const pi::Layout& l, PesqMode mode) {
+  const long longest = std::max(ws.ref.span, ws.deg.span);
+  if (pi::align_level(ws.ref, longest, l) <= 0.0)
     throw MetricError("pesq: the reference is silent (no power in the 350-3250 Hz speech band)");
-  if (pi::align_level(p.deg, longest, l) <= 0.0)
+  if (pi::align_level(ws.deg, longest, l) <= 0.0)
     throw MetricError("pesq: the degraded signal is silent (no power in the 350-3250 Hz speech band)");
-  pi::apply_input_filter(p.ref, mode, l);
-  pi::apply_input_filter(p.deg, mode, l);
-  p.utterances = pi::align_utterances(pi::alignment_copy(p.ref, l), pi::alignment_copy(p.deg, l), l);
-  if (p.utterances.empty()) throw MetricError("pesq: no speech found in the reference (no utterance detected)");
-  return p;
+  pi::apply_input_filter(ws.ref, mode, l);
+  pi::apply_input_filter(ws.deg, mode, l);
+  pi::alignment_copy(ws.ref, ws.ref_align, l);
+  pi::alignment_copy(ws.deg, ws.deg_align, l);
+  auto utterances = pi::align_utterances(ws.ref_align, ws.deg_align, l);
+  if (utterances.empty()) throw MetricError("pesq: no speech found in the reference (no utterance detected)");
+  return utterances;
+}
+
+template <typename T>
+std::vector<pi::Utterance> checked_prepare(std::span<const T> ref, std::span<const T> deg, int rate, PesqMode mode,
+                                           pi::Workspace& ws) {
+  checked_pad(ref, rate, "reference", ws.ref);
+  checked_pad(deg, rate, "degraded signal", ws.deg);
+  return prepare(ws, pi::layout_for(rate), mode);
 }
 
 template <typename T>
 PesqResult run(std::span<const T> ref, int ref_rate, std::span<const T> deg, int deg_rate, PesqMode mode) {
   check_rates(ref_rate, deg_rate, mode);
-  Prepared p = prepare(checked_copy(ref, ref_rate, "reference"), checked_copy(deg, deg_rate, "degraded signal"),
-                       ref_rate, mode);
+  pi::Workspace& ws = pi::thread_workspace();
+  const pi::Layout l = pi::layout_for(ref_rate);
+  const auto utterances = checked_prepare(ref, deg, ref_rate, mode, ws);
   // The model reads both signals over the longer one's length, the shorter padded with zeros.
-  const long longest = std::max(p.ref.span, p.deg.span);
-  for (pi::Padded* s : {&p.ref, &p.deg}) {
+  const long longest = std::max(ws.ref.span, ws.deg.span);
+  for (pi::Padded* s : {&ws.ref, &ws.deg}) {
     s->span = longest;
-    s->x.resize(static_cast<size_t>(longest + p.layout.tail), 0.0);
+    s->x.resize(static_cast<size_t>(longest + l.tail), 0.0);
   }
   PesqResult r;
-  r.raw = pi::perceptual_score(p.ref, p.deg, p.utterances, p.layout);
+  r.raw = pi::perceptual_score(ws.ref, ws.deg, utterances, l, ws.model);
   r.mos_lqo = mode == PesqMode::narrowband ? pesq_nb_mos_lqo(r.raw) : pesq_wb_mos_lqo(r.raw);
   return r;
 }
@@ -124,10 +125,10 @@ namespace pesq_stages {
 
 std::vector<AlignedUtterance> align(std::span<const float> ref, std::span<const float> deg, int rate, PesqMode mode) {
   check_rates(rate, rate, mode);
-  const Prepared p = prepare(checked_copy(ref, rate, "reference"), checked_copy(deg, rate, "degraded signal"), rate, mode);
+  const pi::Layout l = pi::layout_for(rate);
   std::vector<AlignedUtterance> out;
-  for (const pi::Utterance& u : p.utterances) {
-    const double to_s = static_cast<double>(p.layout.window) / rate;
+  for (const pi::Utterance& u : checked_prepare(ref, deg, rate, mode, pi::thread_workspace())) {
+    const double to_s = static_cast<double>(l.window) / rate;
     out.push_back({static_cast<double>(u.start - 75) * to_s, static_cast<double>(u.end - 75) * to_s, u.delay,
                    u.confidence});
   }

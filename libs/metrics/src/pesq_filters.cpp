@@ -176,8 +176,9 @@ void apply_input_filter(Padded& s, PesqMode mode, const Layout& l) {
   biquad_cascade(kWidebandHighPass, std::span<double>(first, static_cast<size_t>(n)));
 }
 
-Padded alignment_copy(const Padded& s, const Layout& l) {
-  Padded a = s;
+void alignment_copy(const Padded& s, Padded& a, const Layout& l) {
+  a.span = s.span;
+  a.x.assign(s.x.begin(), s.x.end());
   const long n = s.span - 2 * l.lead;
   double* first = a.x.data() + l.lead;
   // The standard divides the samples' sum by the padded length: a slightly small mean.
@@ -195,7 +196,6 @@ Padded alignment_copy(const Padded& s, const Layout& l) {
     biquad_cascade(kAlignFilter8k, a.x);
   else
     biquad_cascade(kAlignFilter16k, a.x);
-  return a;
 }
 
 }  // namespace masa::metrics::pesq_internal

@@ -26,7 +26,6 @@ struct Padded {
   std::vector<double> x;  // span + tail values
   long span = 0;          // lead + samples + lead
 };
-Padded pad(std::span<const double> samples, const Layout& layout);
 
 // --- Bark bands (pesq_bark.cpp) ------------------------------------------------------------
 // The band table with the per-band constants of the loudness law, and allocation-free mappings.
@@ -50,9 +49,9 @@ double align_level(Padded& s, long longest_span, const Layout& layout);
 // The listening path of the mode: the IRS receive characteristic (narrowband), or P.862.2's
 // high-pass with its edges faded in and out (wideband).
 void apply_input_filter(Padded& s, PesqMode mode, const Layout& layout);
-// The copy the time alignment works on: mean removed, edges faded, and the standard's
-// alignment pre-filter (IIR) applied.
-Padded alignment_copy(const Padded& s, const Layout& layout);
+// The copy the time alignment works on (into `out`): mean removed, edges faded, and the
+// standard's alignment pre-filter (IIR) applied.
+void alignment_copy(const Padded& s, Padded& out, const Layout& layout);
 
 // --- time alignment (pesq_alignment.cpp) -----------------------------------------------------
 // One utterance of the reference, in envelope windows of the padded layout, and its delay.
@@ -67,9 +66,23 @@ struct Utterance {
 std::vector<Utterance> align_utterances(const Padded& ref_filtered, const Padded& deg_filtered, const Layout& layout);
 
 // --- perceptual model (pesq_perceptual.cpp) --------------------------------------------------
+// The model's large buffers, kept by the caller (see Workspace).
+struct ModelBuffers {
+  std::vector<double> ref_power, deg_power;  // Bark power per frame
+  std::vector<double> aligned, realigned;    // the degraded signal at the utterances' delays, then re-aligned
+};
 // The raw score of the level-aligned, input-filtered signals (equal spans) under the alignment.
 double perceptual_score(const Padded& ref, const Padded& deg, const std::vector<Utterance>& utterances,
-                        const Layout& layout);
+                        const Layout& layout, ModelBuffers& buffers);
+
+// The buffers of one call, kept by each thread for its next call: a call needs megabytes, and on
+// fresh memory the page faults cost about as much as the computation.
+struct Workspace {
+  Padded ref, deg;              // level-aligned and input-filtered
+  Padded ref_align, deg_align;  // the alignment's copies
+  ModelBuffers model;
+};
+Workspace& thread_workspace();
 
 // --- shared helpers ------------------------------------------------------------------------------
 long next_pow2(long n);

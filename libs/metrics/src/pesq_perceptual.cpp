@@ -18,11 +18,13 @@ constexpr double kBadFrame = 30.0;           // symmetric disturbance of a badly
 constexpr long kMinBadFrames = 5;            // shortest bad interval that is re-aligned
 constexpr double kMaxFrameDisturbance = 45.0;
 constexpr int kFramesPerSyllable = 20;       // the split-second interval of the first Lp stage
+const double kRatioOfWeight3 = std::pow(3.0, 1.0 / 1.2);    // power ratio whose asymmetry weight is 3
+const double kRatioOfWeight12 = std::pow(12.0, 1.0 / 1.2);  // ... and 12
 
-// Bark powers of frames, frame-major.
+// Bark powers of frames, frame-major (in a caller's buffer).
 struct Spectrogram {
   long bands = 0;
-  std::vector<double> p;
+  std::vector<double>& p;
   double* frame(long f) { return p.data() + f * bands; }
   const double* frame(long f) const { return p.data() + f * bands; }
 };
@@ -141,8 +143,9 @@ class DisturbanceModel {
       d = d > dead ? d - dead : (d < -dead ? d + dead : 0.0);
       const double w = m_.table.width_bark[b];
       sym += (d * w) * (d * w);
-      double h = std::pow((deg[b] + 50.0) / (ref[b] + 50.0), 1.2);
-      h = h > 12.0 ? 12.0 : (h < 3.0 ? 0.0 : h);
+      // h = ratio^1.2 is 0 below 3 and 12 above 12; the ratio's bounds spare the power elsewhere.
+      const double ratio = (deg[b] + 50.0) / (ref[b] + 50.0);
+      const double h = ratio < kRatioOfWeight3 ? 0.0 : (ratio > kRatioOfWeight12 ? 12.0 : std::pow(ratio, 1.2));
       asym += std::fabs(d * h) * w;
     }
     return {std::sqrt(sym / total_width_) * total_width_, asym};
@@ -225,25 +228,31 @@ std::vector<BadInterval> bad_intervals(const std::vector<Disturbance>& d, long l
   return out;
 }
 
-// The degraded signal read at the utterances' delays, clamped to the signal.
-std::vector<double> delay_compensated(const Padded& deg, const std::vector<Utterance>& u, const Layout& l) {
+// The degraded signal read at the utterances' delays, clamped to the signal (into out).
+void delay_compensated(const Padded& deg, const std::vector<Utterance>& u, const Layout& l, std::vector<double>& out) {
   const long n = static_cast<long>(deg.x.size());
-  std::vector<double> out(static_cast<size_t>(n), 0.0);
-  for (long i = l.lead; i < n - l.lead; ++i) out[i] = deg.x[std::clamp(i + delay_at(i, u, l), l.lead, n - l.lead - 1)];
-  return out;
+  out.assign(static_cast<size_t>(n), 0.0);
+  // Utterance i governs [its start, the next one's start); the first also everything before it.
+  for (size_t i = 0; i < u.size(); ++i) {
+    const long from = i == 0 ? l.lead : std::max(u[i].start * l.window, l.lead);
+    const long to = i + 1 < u.size() ? std::min(u[i + 1].start * l.window, n - l.lead) : n - l.lead;
+    for (long k = from; k < to; ++k) out[k] = deg.x[std::clamp(k + u[i].delay, l.lead, n - l.lead - 1)];
+  }
 }
 
 // Re-aligns each bad interval by the waveform-magnitude correlation (within 4 frames), and keeps
 // for each of its frames the smaller disturbance of the two alignments.
 void realign_bad_intervals(const Padded& ref, const Padded& deg, const std::vector<Utterance>& u,
                            const Spectrogram& ref_p, Spectrogram& deg_p, std::vector<Disturbance>& d, long last_frame,
-                           const BandModel& m, const Layout& l) {
+                           const BandModel& m, const Layout& l, ModelBuffers& buf) {
   const auto intervals = bad_intervals(d, last_frame);
   if (intervals.empty()) return;
   const long half = l.frame / 2;
   const long range = 4 * l.frame;
-  const std::vector<double> aligned = delay_compensated(deg, u, l);
-  std::vector<double> realigned = aligned;
+  delay_compensated(deg, u, l, buf.aligned);
+  const std::vector<double>& aligned = buf.aligned;
+  std::vector<double>& realigned = buf.realigned;
+  realigned.assign(aligned.begin(), aligned.end());
   for (const BadInterval& iv : intervals) {
     const long first_sample = iv.first * half + l.lead;
     const long end_sample = iv.end * half + l.frame + l.lead;
@@ -290,7 +299,8 @@ double interval_norm(const std::vector<double>& d, const std::vector<double>& we
 
 }  // namespace
 
-double perceptual_score(const Padded& ref, const Padded& deg, const std::vector<Utterance>& u, const Layout& l) {
+double perceptual_score(const Padded& ref, const Padded& deg, const std::vector<Utterance>& u, const Layout& l,
+                        ModelBuffers& buf) {
   const BandModel& m = band_model(l.rate);
   const long half = l.frame / 2;
   const long bands = static_cast<long>(m.bands());
@@ -301,8 +311,10 @@ double perceptual_score(const Padded& ref, const Padded& deg, const std::vector<
 
   // Bark power of every frame from the start; the degraded frame at its utterance's delay, or
   // silence where that falls outside the signal.
-  Spectrogram ref_p{bands, std::vector<double>(static_cast<size_t>(frames * bands))};
-  Spectrogram deg_p{bands, std::vector<double>(static_cast<size_t>(frames * bands), 0.0)};
+  buf.ref_power.assign(static_cast<size_t>(frames * bands), 0.0);
+  buf.deg_power.assign(static_cast<size_t>(frames * bands), 0.0);
+  Spectrogram ref_p{bands, buf.ref_power};
+  Spectrogram deg_p{bands, buf.deg_power};
   std::vector<bool> silent(static_cast<size_t>(frames));
   FrameAnalyser analyse(m, l.frame);
   const long readable = ref.span + l.tail;
@@ -325,7 +337,7 @@ double perceptual_score(const Padded& ref, const Padded& deg, const std::vector<
   for (long f = 0; f < frames; ++f) d[f] = disturbance(ref_p.frame(f), deg_p.frame(f));
 
   clear_delay_drops(d, u, last, l);
-  realign_bad_intervals(ref, deg, u, ref_p, deg_p, d, last, m, l);
+  realign_bad_intervals(ref, deg, u, ref_p, deg_p, d, last, m, l, buf);
 
   // Long files weigh later frames more (up to 1.5 : 0.5 beyond 16 s of frames).
   std::vector<double> weight(static_cast<size_t>(frames), 1.0);
