@@ -9,9 +9,14 @@
 
 namespace masa::metrics::detail {
 
-RealFft::RealFft(size_t n) : n_(n) {
-  time_ = fftw_alloc_real(n);
-  freq_ = fftw_alloc_complex(n / 2 + 1);
+RealFft::RealFft(size_t n, bool in_place) : n_(n) {
+  if (in_place) {
+    time_ = fftw_alloc_real(2 * (n / 2 + 1));
+    freq_ = time_;
+  } else {
+    time_ = fftw_alloc_real(n);
+    freq_ = fftw_alloc_complex(n / 2 + 1);
+  }
   if (time_ == nullptr || freq_ == nullptr) throw std::bad_alloc();
   std::lock_guard<std::mutex> lock(masa::dsp::fftw_planner_mutex());
   const int ni = static_cast<int>(n);
@@ -23,8 +28,8 @@ RealFft::~RealFft() {
   std::lock_guard<std::mutex> lock(masa::dsp::fftw_planner_mutex());
   if (fwd_) fftw_destroy_plan(static_cast<fftw_plan>(fwd_));
   if (inv_) fftw_destroy_plan(static_cast<fftw_plan>(inv_));
+  if (freq_ != time_) fftw_free(freq_);
   fftw_free(time_);
-  fftw_free(freq_);
 }
 
 void RealFft::forward() { fftw_execute(static_cast<fftw_plan>(fwd_)); }

@@ -9,13 +9,16 @@ namespace masa::metrics::detail {
 
 class RealFft {
  public:
-  explicit RealFft(size_t n);
+  // in_place: freq() shares time()'s buffer (forward() overwrites the input). FFTW_ESTIMATE
+  // picks a much faster plan in place at large sizes (2^18: about half the time).
+  explicit RealFft(size_t n, bool in_place = false);
   ~RealFft();
   RealFft(const RealFft&) = delete;
   RealFft& operator=(const RealFft&) = delete;
 
   size_t size() const { return n_; }
-  // time[0..n) → freq[0..n/2]; time is the input buffer (overwritten only by inverse()).
+  // time[0..n) → freq[0..n/2]; time is the input buffer (overwritten only by inverse(), or by
+  // forward() in place).
   double* time() { return time_; }
   std::complex<double>* freq() { return reinterpret_cast<std::complex<double>*>(freq_); }
   void forward();

@@ -140,7 +140,7 @@ void biquad_cascade(std::span<const double> sections, std::span<double> x) {
 detail::RealFft& cached_fft(long n, int slot) {
   thread_local std::map<std::pair<long, int>, std::unique_ptr<detail::RealFft>> pool;
   auto& fft = pool[{n, slot}];
-  if (!fft) fft = std::make_unique<detail::RealFft>(static_cast<size_t>(n));
+  if (!fft) fft = std::make_unique<detail::RealFft>(static_cast<size_t>(n), slot == kCurveSlot);
   return *fft;
 }
 
@@ -177,8 +177,9 @@ void apply_input_filter(Padded& s, PesqMode mode, const Layout& l) {
 }
 
 void alignment_copy(const Padded& s, Padded& a, const Layout& l) {
+  // The alignment reads no further than the span, so the tail is left out.
   a.span = s.span;
-  a.x.assign(s.x.begin(), s.x.end());
+  a.x.assign(s.x.begin(), s.x.begin() + s.span);
   const long n = s.span - 2 * l.lead;
   double* first = a.x.data() + l.lead;
   // The standard divides the samples' sum by the padded length: a slightly small mean.
@@ -192,10 +193,12 @@ void alignment_copy(const Padded& s, Padded& a, const Layout& l) {
     first[i] *= g;
     first[n - 1 - i] *= g;
   }
+  // The leading zeros leave the filter at rest, so it starts with the samples.
+  const std::span<double> filtered(first, static_cast<size_t>(s.span - l.lead));
   if (l.rate == 8000)
-    biquad_cascade(kAlignFilter8k, a.x);
+    biquad_cascade(kAlignFilter8k, filtered);
   else
-    biquad_cascade(kAlignFilter16k, a.x);
+    biquad_cascade(kAlignFilter16k, filtered);
 }
 
 }  // namespace masa::metrics::pesq_internal

@@ -49,8 +49,8 @@ double align_level(Padded& s, long longest_span, const Layout& layout);
 // The listening path of the mode: the IRS receive characteristic (narrowband), or P.862.2's
 // high-pass with its edges faded in and out (wideband).
 void apply_input_filter(Padded& s, PesqMode mode, const Layout& layout);
-// The copy the time alignment works on (into `out`): mean removed, edges faded, and the
-// standard's alignment pre-filter (IIR) applied.
+// The copy the time alignment works on (into `out`, without the tail): mean removed, edges faded,
+// and the standard's alignment pre-filter (IIR) applied.
 void alignment_copy(const Padded& s, Padded& out, const Layout& layout);
 
 // --- time alignment (pesq_alignment.cpp) -----------------------------------------------------
@@ -90,7 +90,8 @@ long next_pow2(long n);
 // sections).
 void biquad_cascade(std::span<const double> sections, std::span<double> x);
 // This thread's FFT of size n, kept between calls: planning (even FFTW_ESTIMATE) costs more than
-// the transforms at the file-long sizes. `slot` tells apart transforms of one size used together.
+// the transforms at the file-long sizes. `slot` tells apart transforms of one size used together;
+// the curve filter's slot is in place (see RealFft).
 detail::RealFft& cached_fft(long n, int slot);
 // The slots of the stages (each stage's transforms are its own, whatever their sizes).
 constexpr int kCurveSlot = 0, kEnvelopeSlot = 1, kFrameSlot = 3, kAnalyserSlot = 5, kMagnitudeSlot = 6;
