@@ -246,29 +246,32 @@ TEST(PesqAlignment, FindsADelayChangeInsideAnUtterance) {
   const auto whole = ps::align(ref, ref, fs, PesqMode::wideband);
   ASSERT_EQ(whole.size(), 1u);
   EXPECT_EQ(whole[0].delay_samples, 0);
-  // 25 ms of silence inserted in the pause nearest 2.5 s: the delay steps from 0 to 400 samples
-  // there, and nothing audible is lost.
+  // The pause nearest 2.5 s, where 25 ms of silence are inserted or 25 ms of the pause dropped:
+  // the delay steps from 0 to +400 or -400 samples there, and nothing audible changes.
   size_t at = static_cast<size_t>(2.3 * fs);
   double quietest = 1e30;
   for (size_t i = at; i < static_cast<size_t>(2.7 * fs); i += 16) {
     double e = 0;
-    for (size_t k = i; k < i + 160; ++k) e += static_cast<double>(ref[k]) * ref[k];
-    if (e < quietest) quietest = e, at = i + 80;
+    for (size_t k = i; k < i + 480; ++k) e += static_cast<double>(ref[k]) * ref[k];
+    if (e < quietest) quietest = e, at = i + 40;
   }
-  std::vector<float> deg(ref.begin(), ref.begin() + static_cast<long>(at));
-  deg.insert(deg.end(), 400, 0.0f);
-  deg.insert(deg.end(), ref.begin() + static_cast<long>(at), ref.end());
-  const auto u = ps::align(ref, deg, fs, PesqMode::wideband);
-  ASSERT_GE(u.size(), 2u);
-  EXPECT_EQ(utterance_at(u, 1.0).delay_samples, 0);
-  EXPECT_EQ(utterance_at(u, 4.0).delay_samples, 400);
-  // The split lies near the change.
-  for (size_t i = 1; i < u.size(); ++i)
-    if (u[i].delay_samples != u[i - 1].delay_samples) {
-      EXPECT_NEAR(u[i].start_s, static_cast<double>(at) / fs, 0.2);
+  for (long jump : {400L, -400L}) {
+    std::vector<float> deg(ref.begin(), ref.begin() + static_cast<long>(at));
+    if (jump > 0) deg.insert(deg.end(), static_cast<size_t>(jump), 0.0f);
+    deg.insert(deg.end(), ref.begin() + static_cast<long>(at) - std::min(jump, 0L), ref.end());
+    const auto u = ps::align(ref, deg, fs, PesqMode::wideband);
+    ASSERT_GE(u.size(), 2u) << jump;
+    EXPECT_EQ(utterance_at(u, 1.0).delay_samples, 0) << jump;
+    EXPECT_EQ(utterance_at(u, 4.0).delay_samples, jump) << jump;
+    // The split lies near the change.
+    for (size_t i = 1; i < u.size(); ++i) {
+      if (u[i].delay_samples != u[i - 1].delay_samples) {
+        EXPECT_NEAR(u[i].start_s, static_cast<double>(at) / fs, 0.2) << jump;
+      }
     }
-  // Scored with the split, the longer pause costs almost nothing (4.64 is the maximum).
-  EXPECT_GT(m::pesq(ref, deg, fs, PesqMode::wideband).mos_lqo, 4.4);
+    // Scored with the split, the changed pause costs almost nothing (4.64 is the maximum).
+    EXPECT_GT(m::pesq(ref, deg, fs, PesqMode::wideband).mos_lqo, 4.4) << jump;
+  }
 }
 
 // --- bad input ---------------------------------------------------------------------------------
