@@ -297,7 +297,7 @@ TEST(PesqErrors, ClearMessages) {
   broken[1234] = std::nanf("");
   EXPECT_EQ(error_of([&] { m::pesq(speech, broken, fs, PesqMode::wideband); }),
             "pesq: the degraded signal has a non-finite sample at index 1234");
-  EXPECT_EQ(error_of([] { ps::bark_table(44100); }), "pesq: unsupported sample rate 44100 Hz (8000 or 16000)");
+  EXPECT_EQ(error_of([] { ps::bark_table(44100); }), "pesq: unsupported sample rate 44100 Hz (8000 or 16000 Hz)");
 }
 
 TEST(PesqErrors, SilentDegradedSignalIsRefused) {

@@ -128,9 +128,9 @@ std::vector<AlignedUtterance> align(std::span<const float> ref, std::span<const 
   const pi::Layout l = pi::layout_for(rate);
   std::vector<AlignedUtterance> out;
   for (const pi::Utterance& u : checked_prepare(ref, deg, rate, mode, pi::thread_workspace())) {
-    const double to_s = static_cast<double>(l.window) / rate;
-    out.push_back({static_cast<double>(u.start - 75) * to_s, static_cast<double>(u.end - 75) * to_s, u.delay,
-                   u.confidence});
+    // Windows of the padded layout to seconds from the first sample.
+    auto seconds = [&](long window) { return static_cast<double>(window * l.window - l.lead) / rate; };
+    out.push_back({seconds(u.start), seconds(u.end), u.delay, u.confidence});
   }
   return out;
 }

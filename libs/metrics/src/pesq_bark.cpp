@@ -93,7 +93,7 @@ const BandModel& band_model(int rate) {
     static const BandModel m = build(bins, corr, 6.910853e-6, 512);
     return m;
   }
-  throw MetricError("pesq: unsupported sample rate " + std::to_string(rate) + " Hz (8000 or 16000)");
+  throw MetricError("pesq: unsupported sample rate " + std::to_string(rate) + " Hz (8000 or 16000 Hz)");
 }
 
 void BandModel::power(const double* bin_power, double* out) const {

@@ -163,12 +163,12 @@ void clear_delay_drops(std::vector<Disturbance>& d, const std::vector<Utterance>
                        const Layout& l) {
   const long half = l.frame / 2;
   for (size_t i = 1; i < u.size(); ++i) {
-    long first = ((u[i].start - 75) * l.window + u[i].delay) / half;
-    const long prev_end = ((u[i - 1].end - 75) * l.window + u[i - 1].delay) / half;
+    long first = (u[i].start * l.window - l.lead + u[i].delay) / half;
+    const long prev_end = (u[i - 1].end * l.window - l.lead + u[i - 1].delay) / half;
     first = std::max(std::min(first, prev_end), 0L);
     const long jump = u[i].delay - u[i - 1].delay;
     if (jump >= -half) continue;
-    const long last = ((u[i].start - 75) * l.window + std::labs(jump)) / half + 1;
+    const long last = (u[i].start * l.window - l.lead + std::labs(jump)) / half + 1;
     for (long f = first; f <= last && f < last_frame; ++f) d[f] = {};
   }
 }

@@ -30,6 +30,8 @@ struct PesqResult {
 // Throws MetricError for an unsupported or mismatched rate, wideband at 8 kHz, a signal shorter
 // than 0.25 s, non-finite samples, a reference without speech, or a signal without any power in
 // the 350-3250 Hz band the level is measured in (the standard cannot scale it).
+// Each thread keeps its buffers and FFT plans for its next call (about 10 MB after 10 s at
+// 16 kHz): fresh memory and plans cost as much as the computation.
 PesqResult pesq(std::span<const float> ref, std::span<const float> deg, int rate, PesqMode mode);
 PesqResult pesq(std::span<const float> ref, int ref_rate, std::span<const float> deg, int deg_rate, PesqMode mode);
 PesqResult pesq(std::span<const double> ref, std::span<const double> deg, int rate, PesqMode mode);
