@@ -7,6 +7,7 @@
 #include <numeric>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <thread>
 
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/metrics/pesq.hpp"
@@ -223,6 +224,21 @@ TEST(Pesq, DifferentLengthsArePaddedNotRefused) {
   const double same = m::pesq(ref, deg, fs, PesqMode::narrowband).raw;
   deg.resize(deg.size() + 4000, 0.0f);  // 0.5 s of trailing silence
   EXPECT_NEAR(m::pesq(ref, deg, fs, PesqMode::narrowband).raw, same, 0.05);
+}
+
+TEST(Pesq, ThreadsGiveTheSameScores) {
+  // Each thread has its own buffers and FFT plans.
+  int fs = 0;
+  const auto ref = load("wav/c05_16k.wav", &fs);
+  const auto deg = load("wav/p13_clip30.wav");
+  const double alone = m::pesq(ref, deg, fs, PesqMode::wideband).mos_lqo;
+  std::vector<double> got(4, 0.0);
+  std::vector<std::thread> threads;
+  for (size_t t = 0; t < got.size(); ++t)
+    threads.emplace_back([&, t] { got[t] = m::pesq(ref, deg, fs, t % 2 ? PesqMode::narrowband : PesqMode::wideband).mos_lqo; });
+  for (auto& t : threads) t.join();
+  const double nb = m::pesq(ref, deg, fs, PesqMode::narrowband).mos_lqo;
+  for (size_t t = 0; t < got.size(); ++t) EXPECT_EQ(got[t], t % 2 ? nb : alone) << t;
 }
 
 // --- time alignment ----------------------------------------------------------------------------
