@@ -134,7 +134,7 @@ std::function<int()> add_demo(CLI::App& app) {
                  "override a parameter: AGENT.PARAM=VALUE (repeatable); applies to every set with that agent, e.g. "
                  "--set demucsmix.model=/path/to/file.safetensors");
   app.add_flag("--resimulate", o->resimulate, "simulate the scene even when the cached one matches");
-  app.add_flag("--no-pesq", o->no_pesq, "skip the external PESQ backend");
+  app.add_flag("--no-pesq", o->no_pesq, "skip PESQ (in-house P.862.2; it is the slowest metric)");
   app.add_flag("--no-figures", o->no_figures, "reports without PNG figures (no rsvg-convert)");
   auto* md_flag = app.add_flag("--markdown", o->markdown, "print only the Markdown section (as in table.md) on stdout");
   auto* json_flag = app.add_flag("--json", o->json, "print table.json on stdout");

@@ -81,7 +81,7 @@ std::function<int()> add_eval(CLI::App& app) {
                  "override a parameter: AGENT.PARAM=VALUE (repeatable); applies to every set with that agent");
   app.add_flag("--overwrite", o->overwrite, "replace an existing --out directory");
   app.add_flag("--json", o->json, "print the table as JSON instead of Markdown");
-  app.add_flag("--no-pesq", o->no_pesq, "skip the external PESQ backend");
+  app.add_flag("--no-pesq", o->no_pesq, "skip PESQ (in-house P.862.2; it is the slowest metric)");
   app.footer(
       "Each set runs on SCENE/mixture.wav with the offline executor. Its /jackaudio_filtered stream is compared with the "
       "target's 16 kHz reverberant image at mic0, shifted by the content delay measured by cross-correlation within the "

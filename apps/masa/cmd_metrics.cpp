@@ -38,11 +38,12 @@ std::function<int()> add_metrics(CLI::App& app) {
   app.add_option("-r,--ref", o->ref, "clean reference WAV (mono)")->required();
   app.add_option("-d,--deg", o->deg, "degraded / processed WAV (mono)")->required();
   app.add_flag("--json", o->json, "print the metrics as JSON");
-  app.add_flag("--no-pesq", o->no_pesq, "skip the external PESQ backend");
+  app.add_flag("--no-pesq", o->no_pesq, "skip PESQ");
   app.footer(
       "STOI and ESTOI as pystoi 0.4 computes them, BSS-eval v3 SDR (512-tap filter, as mir_eval), SI-SDR (zero-mean), and "
-      "PESQ through an external backend (Python's pesq module or a `pesq` command; MASA_PESQ=auto|python|command|off) — "
-      "reported as unavailable when there is none. A degraded file at another rate is resampled to the reference's rate; "
+      "PESQ (ITU-T P.862.2 wideband MOS-LQO at 16 kHz, P.862.1 narrowband at 8 kHz; the narrowband scores in the JSON "
+      "too; MASA_PESQ=off skips it; MASA_PESQ_CROSS_CHECK=auto|python|command adds an external backend's value beside "
+      "it). A degraded file at another rate is resampled to the reference's rate; "
       "files of different lengths are trimmed to the shorter, with a notice on stderr.");
   return [o] {
     const auto ref = load_mono(o->ref, "reference");
@@ -84,10 +85,17 @@ std::function<int()> add_metrics(CLI::App& app) {
       std::printf("ESTOI      %s\n", format_value(v.estoi, 4).c_str());
       std::printf("SDR        %s dB\n", format_value(v.sdr_db, 2).c_str());
       std::printf("SI-SDR     %s dB\n", format_value(v.si_sdr_db, 2).c_str());
-      if (v.pesq.available)
-        std::printf("PESQ       %.3f  (MOS-LQO, %s, %s)\n", v.pesq.mos_lqo, v.pesq.mode.c_str(), v.pesq.backend.c_str());
-      else
+      if (v.pesq.available) {
+        std::printf("PESQ       %.3f  (MOS-LQO, %s, %s; narrowband %.3f, raw %.3f)\n", v.pesq.mos_lqo, v.pesq.mode.c_str(),
+                    v.pesq.backend.c_str(), v.pesq_nb, v.pesq_nb_raw);
+        if (v.pesq_cross_check)
+          std::printf("PESQ check %s\n", v.pesq_cross_check->available
+                                              ? (masa::cli::format_value(v.pesq_cross_check->mos_lqo, 3) + " (" +
+                                                 v.pesq_cross_check->backend + ")").c_str()
+                                              : ("unavailable: " + v.pesq_cross_check->reason).c_str());
+      } else {
         std::printf("PESQ       unavailable: %s\n", v.pesq.reason.c_str());
+      }
     }
     return masa::cli::kExitOk;
   };

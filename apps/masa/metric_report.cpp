@@ -3,11 +3,48 @@
 #include <cmath>
 #include <cstdio>
 
+#include <cstdlib>
+#include <string>
+
+#include "masa/dsp/resampler.hpp"
 #include "masa/metrics/bss_eval.hpp"
+#include "masa/metrics/pesq.hpp"
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/metrics/stoi.hpp"
 
 namespace masa::cli {
+
+namespace {
+
+// The table's PESQ and the narrowband scores beside it.
+void compute_pesq(const std::vector<float>& ref_in, const std::vector<float>& deg_in, int rate, MetricValues& v) {
+  std::vector<float> ref = ref_in, deg = deg_in;
+  int r = rate;
+  if (rate != 8000 && rate != 16000) {
+    ref = dsp::resample(ref_in, rate, 16000);
+    deg = dsp::resample(deg_in, rate, 16000);
+    r = 16000;
+  }
+  try {
+    const auto nb = metrics::pesq(ref, deg, r, metrics::PesqMode::narrowband);
+    v.pesq_nb = nb.mos_lqo;
+    v.pesq_nb_raw = nb.raw;
+    v.pesq.available = true;
+    v.pesq.backend = "masa (libs/metrics)";
+    if (r == 16000) {
+      v.pesq.mos_lqo = metrics::pesq(ref, deg, r, metrics::PesqMode::wideband).mos_lqo;
+      v.pesq.mode = "wb";
+    } else {
+      v.pesq.mos_lqo = nb.mos_lqo;
+      v.pesq.mode = "nb";
+    }
+  } catch (const metrics::MetricError& e) {
+    v.pesq = {};
+    v.pesq.reason = e.what();
+  }
+}
+
+}  // namespace
 
 MetricValues compute_metrics(const std::vector<float>& ref, const std::vector<float>& deg, int rate, bool with_pesq) {
   MetricValues v;
@@ -19,10 +56,17 @@ MetricValues compute_metrics(const std::vector<float>& ref, const std::vector<fl
   v.estoi = metrics::stoi_detail(ref, deg, rate, true).value;
   v.sdr_db = metrics::bss_eval_sdr(ref, deg, 512).sdr_db;
   v.si_sdr_db = metrics::si_sdr(ref, deg);
-  if (with_pesq) {
-    v.pesq = pesq_external(ref, deg, rate);
-  } else {
+  const char* sel = std::getenv("MASA_PESQ");
+  if (!with_pesq) {
     v.pesq.reason = "not requested";
+  } else if (sel != nullptr && std::string(sel) == "off") {
+    v.pesq.reason = "disabled (MASA_PESQ=off)";
+  } else {
+    compute_pesq(ref, deg, rate, v);
+  }
+  if (with_pesq) {
+    if (const char* x = std::getenv("MASA_PESQ_CROSS_CHECK"); x != nullptr && *x != '\0' && std::string(x) != "off")
+      v.pesq_cross_check = pesq_external(ref, deg, rate, x);
   }
   return v;
 }
@@ -43,11 +87,16 @@ nlohmann::json metrics_json(const MetricValues& v) {
   num("sdr_db", v.sdr_db);
   num("si_sdr_db", v.si_sdr_db);
   if (v.stoi_too_short) j["stoi_note"] = "fewer than 30 frames after silence removal: 1e-5, as pystoi returns";
+  auto pesq_json = [](const PesqOutcome& p) {
+    if (p.available) return nlohmann::json{{"available", true}, {"mos_lqo", p.mos_lqo}, {"mode", p.mode}, {"backend", p.backend}};
+    return nlohmann::json{{"available", false}, {"reason", p.reason}};
+  };
+  j["pesq"] = pesq_json(v.pesq);
   if (v.pesq.available) {
-    j["pesq"] = {{"available", true}, {"mos_lqo", v.pesq.mos_lqo}, {"mode", v.pesq.mode}, {"backend", v.pesq.backend}};
-  } else {
-    j["pesq"] = {{"available", false}, {"reason", v.pesq.reason}};
+    j["pesq"]["nb_mos_lqo"] = v.pesq_nb;
+    j["pesq"]["nb_raw"] = v.pesq_nb_raw;
   }
+  if (v.pesq_cross_check) j["pesq_cross_check"] = pesq_json(*v.pesq_cross_check);
   if (!non_finite.empty()) j["non_finite"] = non_finite;
   return j;
 }

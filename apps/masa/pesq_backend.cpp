@@ -190,14 +190,9 @@ PesqOutcome via_command(const std::string& command, const std::vector<float>& re
 
 }  // namespace
 
-PesqOutcome pesq_external(const std::vector<float>& ref_in, const std::vector<float>& deg_in, int rate) {
-  const char* sel_env = std::getenv("MASA_PESQ");
-  const std::string sel = sel_env ? sel_env : "auto";
+PesqOutcome pesq_external(const std::vector<float>& ref_in, const std::vector<float>& deg_in, int rate,
+                          const std::string& sel) {
   PesqOutcome none;
-  if (sel == "off") {
-    none.reason = "disabled (MASA_PESQ=off)";
-    return none;
-  }
   std::vector<float> ref = ref_in, deg = deg_in;
   int r = rate;
   if (rate != 8000 && rate != 16000) {
@@ -225,7 +220,7 @@ PesqOutcome pesq_external(const std::vector<float>& ref_in, const std::vector<fl
   }
   none.reason = sel == "command" ? "no `pesq` command on PATH"
                                  : (sel == "auto" ? "no backend: neither Python's pesq module nor a `pesq` command was found"
-                                                  : "unknown MASA_PESQ value '" + sel + "' (auto, python, command or off)");
+                                                  : "unknown MASA_PESQ_CROSS_CHECK value '" + sel + "' (auto, python, command or off)");
   return none;
 }
 

@@ -1,11 +1,10 @@
 #pragma once
-// PESQ through an external backend. The ITU-T P.862 reference code may not be ported or
-// altered (its licence), so masa never computes PESQ itself: it calls Python's `pesq` module
-// (pip package "pesq") or a `pesq` command (the ITU reference program: pesq +RATE [+wb] REF DEG)
-// when one is installed, and otherwise reports PESQ as unavailable.
+// PESQ through an external backend, as a cross-check of the in-house implementation
+// (libs/metrics pesq.hpp): Python's `pesq` module (pip package "pesq") or a `pesq` command (the
+// ITU reference program: pesq +RATE [+wb] REF DEG), when one is installed.
 //
-// MASA_PESQ selects the backend: "auto" (default: python module, then command), "python",
-// "command", or "off". MASA_PESQ_PYTHON names the interpreter (default python3).
+// `backend` selects it: "auto" (python module, then command), "python" or "command"
+// (MASA_PESQ_CROSS_CHECK carries it). MASA_PESQ_PYTHON names the interpreter (default python3).
 #include <string>
 #include <vector>
 
@@ -21,6 +20,6 @@ struct PesqOutcome {
 
 // ref and deg: mono, same length, at `rate` (8000 → nb, 16000 → wb; other rates are resampled
 // to 16 kHz here).
-PesqOutcome pesq_external(const std::vector<float>& ref, const std::vector<float>& deg, int rate);
+PesqOutcome pesq_external(const std::vector<float>& ref, const std::vector<float>& deg, int rate, const std::string& backend);
 
 }  // namespace masa::cli

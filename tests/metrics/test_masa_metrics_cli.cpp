@@ -8,6 +8,7 @@
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/dsp/resampler.hpp"
 #include "masa/metrics/bss_eval.hpp"
+#include "masa/metrics/pesq.hpp"
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/metrics/stoi.hpp"
 #include "signals.hpp"
@@ -138,7 +139,28 @@ TEST_F(MetricsCli, MissingOptionIsAUsageError) {
   EXPECT_EQ(run_masa({"metrics", "--ref", p("ref.wav")}).rc, 2);
 }
 
-TEST_F(MetricsCli, PesqComesFromAnExternalCommandWhenOneIsThere) {
+TEST_F(MetricsCli, PesqIsComputedInHouseWithBothModes) {
+  ::unsetenv("MASA_PESQ");
+  const auto r = run_masa({"metrics", "--ref", p("ref.wav"), "--deg", p("deg.wav"), "--json"});
+  ::setenv("MASA_PESQ", "off", 1);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["pesq"]["available"].get<bool>()) << j.dump();
+  EXPECT_EQ(j["pesq"]["mode"], "wb");
+  EXPECT_EQ(j["pesq"]["backend"], "masa (libs/metrics)");
+  const double wb = j["pesq"]["mos_lqo"], nb = j["pesq"]["nb_mos_lqo"], raw = j["pesq"]["nb_raw"];
+  EXPECT_NEAR(wb, masa::metrics::pesq(clean, noisy, 16000, masa::metrics::PesqMode::wideband).mos_lqo, 1e-9);
+  EXPECT_NEAR(raw, masa::metrics::pesq(clean, noisy, 16000, masa::metrics::PesqMode::narrowband).raw, 1e-9);
+  EXPECT_GT(wb, 1.0);
+  EXPECT_LT(wb, 4.7);
+  EXPECT_GT(nb, 1.0);
+  EXPECT_LT(nb, 4.6);
+  EXPECT_GT(raw, -0.6);
+  EXPECT_LT(raw, 4.6);
+  EXPECT_FALSE(j.contains("pesq_cross_check"));  // off unless asked for
+}
+
+TEST_F(MetricsCli, PesqCrossCheckComesFromAnExternalCommandWhenAskedFor) {
   // A stand-in `pesq` program on PATH that prints what the ITU reference program prints: the
   // number shown must be the backend's, parsed from its output.
   const fs::path bin = dir / "bin";
@@ -153,22 +175,22 @@ TEST_F(MetricsCli, PesqComesFromAnExternalCommandWhenOneIsThere) {
   fs::permissions(bin / "pesq", fs::perms::owner_all);
   const std::string old_path = std::getenv("PATH") ? std::getenv("PATH") : "";
   ::setenv("PATH", (bin.string() + ":" + old_path).c_str(), 1);
-  ::setenv("MASA_PESQ", "command", 1);
+  ::setenv("MASA_PESQ_CROSS_CHECK", "command", 1);
   const auto r = run_masa({"metrics", "--ref", p("ref.wav"), "--deg", p("deg.wav"), "--json"});
   ::setenv("PATH", old_path.c_str(), 1);
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  ASSERT_TRUE(j["pesq"]["available"].get<bool>()) << j.dump();
-  EXPECT_DOUBLE_EQ(j["pesq"]["mos_lqo"].get<double>(), 3.217);
-  EXPECT_EQ(j["pesq"]["mode"], "wb");
+  ASSERT_TRUE(j["pesq_cross_check"]["available"].get<bool>()) << j.dump();
+  EXPECT_DOUBLE_EQ(j["pesq_cross_check"]["mos_lqo"].get<double>(), 3.217);
+  EXPECT_EQ(j["pesq_cross_check"]["mode"], "wb");
   // Without any backend it says so instead of inventing a number.
-  ::setenv("MASA_PESQ", "command", 1);
   ::setenv("PATH", "/nonexistent", 1);
   const auto n = run_masa({"metrics", "--ref", p("ref.wav"), "--deg", p("deg.wav"), "--json"});
   ::setenv("PATH", old_path.c_str(), 1);
+  ::unsetenv("MASA_PESQ_CROSS_CHECK");
   ASSERT_EQ(n.rc, 0) << n.err;
   const auto jn = nlohmann::json::parse(n.out);
-  EXPECT_FALSE(jn["pesq"]["available"].get<bool>());
-  EXPECT_EQ(jn["pesq"]["reason"], "no `pesq` command on PATH");
-  EXPECT_FALSE(jn["pesq"].contains("mos_lqo"));
+  EXPECT_FALSE(jn["pesq_cross_check"]["available"].get<bool>());
+  EXPECT_EQ(jn["pesq_cross_check"]["reason"], "no `pesq` command on PATH");
+  EXPECT_FALSE(jn["pesq_cross_check"].contains("mos_lqo"));
 }
