@@ -3,6 +3,7 @@
 #include <httplib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 
@@ -97,23 +98,42 @@ json stats_event(const json& statistics, double t) {
   return json{{"type", "stats"}, {"t", t}, {"agents", agents}};
 }
 
+EventHub::EventHub(size_t history) : history_(std::max<size_t>(1, history)) {}
+
 void EventHub::push(const json& event) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (closed_) return;
-    events_.push_back(event.dump());
+    std::string text = event.dump();
+    if (event.is_object() && event.value("type", "") == "meta") sticky_.push_back(text);
+    events_.push_back(std::move(text));
+    while (events_.size() > history_) {
+      events_.pop_front();
+      ++first_;
+    }
   }
   cv_.notify_all();
 }
 
-std::vector<std::string> EventHub::wait_from(size_t from, std::chrono::milliseconds timeout) {
+std::vector<std::string> EventHub::wait_from(size_t& next, std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mutex_);
-  cv_.wait_for(lock, timeout, [&] { return events_.size() > from || closed_; });
-  if (from >= events_.size()) return {};
-  return {events_.begin() + static_cast<std::ptrdiff_t>(from), events_.end()};
+  cv_.wait_for(lock, timeout, [&] { return first_ + events_.size() > next || closed_; });
+  std::vector<std::string> out;
+  if (next < first_) {
+    if (next == 0 && first_ > 0) out = sticky_;  // a new client: the run's meta, then the history held
+    next = first_;
+  }
+  for (size_t i = next - first_; i < events_.size(); ++i) out.push_back(events_[i]);
+  next = first_ + events_.size();
+  return out;
 }
 
 size_t EventHub::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return first_ + events_.size();
+}
+
+size_t EventHub::held() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return events_.size();
 }
@@ -154,14 +174,30 @@ void DashboardServer::start() {
     srv.Get(path, [f, type](const httplib::Request&, httplib::Response& res) { res.set_content(std::string(f.data), type); });
   }
   srv.Get("/healthz", [](const httplib::Request&, httplib::Response& res) { res.set_content("ok\n", "text/plain"); });
+  // More threads than event streams, so the page and /healthz are served while kMaxStreams
+  // clients hold theirs.
+  srv.new_task_queue = [] { return new httplib::ThreadPool(kMaxStreams + 4); };
+  srv.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (dashboard_host_allowed(req.get_header_value("Host"), host_, port_)) return httplib::Server::HandlerResponse::Unhandled;
+    res.status = 403;
+    res.set_content("masa dashboard: Host '" + req.get_header_value("Host") + "' is not this server\n", "text/plain");
+    return httplib::Server::HandlerResponse::Handled;
+  });
   srv.Get("/events", [this](const httplib::Request&, httplib::Response& res) {
+    if (streams_.fetch_add(1) >= kMaxStreams) {
+      streams_.fetch_sub(1);
+      res.status = 503;
+      res.set_content("masa dashboard: " + std::to_string(kMaxStreams) + " event streams are open already\n", "text/plain");
+      return;
+    }
     auto next = std::make_shared<size_t>(0);
     res.set_header("Cache-Control", "no-cache");
-    res.set_chunked_content_provider("text/event-stream", [this, next](size_t, httplib::DataSink& sink) {
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [this, next](size_t, httplib::DataSink& sink) {
       const auto batch = hub_.wait_from(*next, std::chrono::milliseconds(500));
       std::string out;
       for (const auto& e : batch) out += "data: " + e + "\n\n";
-      *next += batch.size();
       if (out.empty()) out = ": keep-alive\n\n";
       if (!sink.write(out.data(), out.size())) return false;
       if (hub_.closed() && *next >= hub_.size()) {
@@ -169,7 +205,8 @@ void DashboardServer::start() {
         return false;
       }
       return true;
-    });
+        },
+        [this](bool) { streams_.fetch_sub(1); });
   });
   if (port_ == 0) {
     port_ = srv.bind_to_any_port(host_);
@@ -177,7 +214,30 @@ void DashboardServer::start() {
   } else if (!srv.bind_to_port(host_, port_)) {
     throw rt::ConfigError("dashboard: cannot listen on " + host_ + ":" + std::to_string(port_) + " (port in use?); try --port 0");
   }
+  if (host_ != "127.0.0.1" && host_ != "localhost" && host_ != "::1") {
+    std::fprintf(stderr,
+                 "masa dashboard: warning: listening on %s, beyond loopback: anyone who can reach it sees the "
+                 "telemetry (there is no authentication)\n",
+                 host_.c_str());
+  }
   thread_ = std::thread([this] { impl_->server.listen_after_bind(); });
+}
+
+bool dashboard_host_allowed(const std::string& header, const std::string& bound_host, int port) {
+  if (header.empty()) return false;
+  std::string name = header, port_text;
+  if (!name.empty() && name.front() == '[') {  // [::1]:8765
+    const auto close = name.find(']');
+    if (close == std::string::npos) return false;
+    port_text = close + 1 < name.size() && name[close + 1] == ':' ? name.substr(close + 2) : "";
+    name = name.substr(1, close - 1);
+  } else if (const auto colon = name.rfind(':'); colon != std::string::npos) {
+    port_text = name.substr(colon + 1);
+    name = name.substr(0, colon);
+  }
+  if (!port_text.empty() && port_text != std::to_string(port)) return false;
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return name == "localhost" || name == "127.0.0.1" || name == "::1" || name == bound_host;
 }
 
 void DashboardServer::stop() {

@@ -17,3 +17,10 @@ masa_test(test_dashboard_dds
 target_include_directories(test_dashboard_dds PRIVATE "${PROJECT_SOURCE_DIR}/tests/live")
 target_compile_definitions(test_dashboard_dds PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
 add_dependencies(test_dashboard_dds masa)
+
+# The server's limits (history, Host check, stream count) in-process.
+masa_test(test_dashboard_server
+  SOURCES test_dashboard_server.cpp
+  DEPS masa_cli masa_agents PkgConfig::HTTPLIB
+  LABELS integration
+  TIMEOUT 60)
