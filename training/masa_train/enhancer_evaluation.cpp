@@ -1,10 +1,14 @@
 #include "enhancer_evaluation.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <complex>
+#include <functional>
 #include <array>
 #include <map>
 #include <stdexcept>
 
+#include "masa/dsp/real_fft.hpp"
 #include "masa/enhancement/demucs.hpp"
 #include "masa/enhancement/lstm_mask.hpp"
 #include "masa/metrics/si_sdr.hpp"
@@ -87,15 +91,69 @@ std::vector<float> enhance_blocks(const std::filesystem::path& model, const std:
   return e.run(target, interference, dry);
 }
 
+namespace {
+
+// y = iSTFT(min(|C| / |B|, max_gain) · B) with the LstmMask's frames, aligned with b.
+std::vector<float> oracle_gain(const std::vector<float>& b, const std::vector<float>& c, double max_gain) {
+  constexpr size_t n = 512, hop = 256;
+  dsp::RealFft fft(n);
+  std::vector<float> w(n);
+  for (size_t i = 0; i < n; ++i) w[i] = static_cast<float>(std::sqrt(0.5 - 0.5 * std::cos(2.0 * M_PI * static_cast<double>(i) / n)));
+  const size_t len = b.size();
+  std::vector<float> bp(hop + len + n, 0.0f), cp(bp.size(), 0.0f), y(bp.size(), 0.0f);
+  std::copy(b.begin(), b.end(), bp.begin() + hop);
+  std::copy(c.begin(), c.end(), cp.begin() + hop);
+  std::vector<std::complex<float>> B(fft.bins());
+  for (size_t at = 0; at + n <= bp.size(); at += hop) {
+    for (size_t i = 0; i < n; ++i) fft.time()[i] = bp[at + i] * w[i];
+    fft.forward();
+    std::copy_n(fft.freq(), fft.bins(), B.begin());
+    for (size_t i = 0; i < n; ++i) fft.time()[i] = cp[at + i] * w[i];
+    fft.forward();
+    for (size_t k = 0; k < fft.bins(); ++k) {
+      const float mb = std::abs(B[k]), mc = std::abs(fft.freq()[k]);
+      const float g = mb > 0 ? std::min(static_cast<float>(max_gain), mc / mb) : 0.0f;
+      fft.freq()[k] = g * B[k];
+    }
+    fft.inverse();
+    for (size_t i = 0; i < n; ++i) y[at + i] += fft.time()[i] * w[i] / static_cast<float>(n);
+  }
+  return {y.begin() + static_cast<std::ptrdiff_t>(hop), y.begin() + static_cast<std::ptrdiff_t>(hop + len)};
+}
+
+// Rows and means (overall, by kind) of `enhance` over the set.
+nlohmann::json score_examples(const std::vector<TrainingExample>& set,
+                              const std::function<std::vector<float>(const TrainingExample&)>& enhance);
+
+}  // namespace
+
+nlohmann::json evaluate_oracle_gain(const std::vector<TrainingExample>& set, double max_gain) {
+  if (set.empty()) throw std::invalid_argument("no examples to evaluate on");
+  auto r = score_examples(set, [&](const TrainingExample& ex) { return oracle_gain(ex.target_beam, ex.clean, max_gain); });
+  r["model"] = "oracle gain <= " + std::to_string(max_gain);
+  return r;
+}
+
 nlohmann::json evaluate_enhancer(const EnhancerEvaluationOptions& o, const std::vector<TrainingExample>& set) {
   if (set.empty()) throw std::invalid_argument("no examples to evaluate on");
   BlockEnhancer e(o.model, o.block);
+  auto r = score_examples(set, [&](const TrainingExample& ex) { return e.run(ex.target_beam, ex.interference_beam, o.dry); });
+  r["model"] = o.model.string();
+  r["block"] = o.block;
+  r["dry"] = o.dry;
+  return r;
+}
+
+namespace {
+
+nlohmann::json score_examples(const std::vector<TrainingExample>& set,
+                              const std::function<std::vector<float>(const TrainingExample&)>& enhance) {
   nlohmann::json rows = nlohmann::json::array();
   double s_in = 0, s_out = 0, t_in = 0, t_out = 0;
   // Sums by kind: "speech0", "speech1", "speech2" (speech interferers), "urban" (any urban sound).
   std::map<std::string, std::array<double, 5>> kinds;
   for (const auto& ex : set) {
-    const auto y = e.run(ex.target_beam, ex.interference_beam, o.dry);
+    const auto y = enhance(ex);
     const double si_in = metrics::si_sdr(ex.clean, ex.target_beam), si_out = metrics::si_sdr(ex.clean, y);
     const double st_in = metrics::stoi(ex.clean, ex.target_beam, kModelRate), st_out = metrics::stoi(ex.clean, y, kModelRate);
     rows.push_back({{"seed", ex.seed},
@@ -140,8 +198,9 @@ nlohmann::json evaluate_enhancer(const EnhancerEvaluationOptions& o, const std::
                          {"stoi_in", t_in / k},
                          {"stoi_out", t_out / k},
                          {"stoi_gain", (t_out - t_in) / k}};
-  return {{"model", o.model.string()}, {"block", o.block}, {"dry", o.dry},   {"mean", mean},
-          {"by_kind", by_kind},          {"examples", rows}};
+  return {{"mean", mean}, {"by_kind", by_kind}, {"examples", rows}};
 }
+
+}  // namespace
 
 }  // namespace masa::training

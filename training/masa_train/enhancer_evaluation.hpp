@@ -23,6 +23,11 @@ struct EnhancerEvaluationOptions {
 // Returns per-example rows and the means (and the improvement) under "mean".
 nlohmann::json evaluate_enhancer(const EnhancerEvaluationOptions& options, const std::vector<TrainingExample>& set);
 
+// The ceiling of any STFT gain model on these examples: the oracle gain min(|clean| / |beam|,
+// max_gain) per bin of the LstmMask's frames (512, sqrt-Hann, hop 256), applied to the beam.
+// Same result layout as evaluate_enhancer (model = "oracle gain ≤ max_gain").
+nlohmann::json evaluate_oracle_gain(const std::vector<TrainingExample>& set, double max_gain);
+
 // The engine's enhancement of one example, in blocks (empty interference for mono models),
 // aligned with the input.
 std::vector<float> enhance_blocks(const std::filesystem::path& model, const std::vector<float>& target,

@@ -201,7 +201,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
   TrainingRun run(o.out);
   EnhancerTrainingResult r;
   r.best_validation_loss = INFINITY;
-  double earlier_s = 0;
+  double earlier_s = 0, best_wall_s = 0;
   if (run.resuming(o.resume)) {
     if (run.read_state().value("arch", "") != o.arch)
       throw std::invalid_argument("the checkpoint is of another architecture");
@@ -212,6 +212,8 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     r.audio_s = st.at("audio_s");
     r.best_validation_loss = st.at("best_validation_loss");
     r.best_step = st.at("best_step");
+    // Checkpoints from before the patience rule lack it: count from the resume.
+    best_wall_s = st.value("best_wall_s", st.at("wall_s").get<double>());
     r.best_validation = st.value("best_validation", nlohmann::json{});
     std::printf("resuming %s at step %lld\n", o.out.c_str(), static_cast<long long>(r.steps));
   }
@@ -244,6 +246,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
                          {"audio_s", r.audio_s},
                          {"best_validation_loss", r.best_validation_loss},
                          {"best_step", r.best_step},
+                         {"best_wall_s", best_wall_s},
                          {"best_validation", r.best_validation},
                          {"last_validation", val},
                          {"examples_rendered", pool.rendered()}};
@@ -259,6 +262,7 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     if (vl < r.best_validation_loss) {
       r.best_validation_loss = vl;
       r.best_step = r.steps;
+      best_wall_s = clock.seconds();
       r.best_validation = val;
       nn::write_safetensors(o.out / "best.safetensors", model.state(), enhancer_metadata(o, r.steps));
     }
@@ -272,8 +276,9 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
 
   model.module().train();
   while (r.steps < o.budget.steps) {
-    if (o.budget.out_of_time(clock.seconds())) {
-      std::printf("time limit reached at step %lld\n", static_cast<long long>(r.steps));
+    if (o.budget.should_stop(clock.seconds(), best_wall_s)) {
+      std::printf("time limit reached at step %lld (best validation %.0f min ago)\n", static_cast<long long>(r.steps),
+                  (clock.seconds() - best_wall_s) / 60.0);
       break;
     }
     pool.advance_to(r.steps);

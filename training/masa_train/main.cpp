@@ -105,6 +105,9 @@ void add_run_options(CLI::App& app, std::string& out, std::string& export_to, Ru
   app.add_option("--steps", budget.steps, "training steps")->capture_default_str();
   app.add_option("--time-limit", budget.time_limit_min, "stop after this many minutes (0 = none)")
       ->capture_default_str();
+  app.add_option("--patience", budget.patience_min,
+                 "enhancers: past --time-limit, go on while validation improved within this many minutes")
+      ->capture_default_str();
   app.add_flag("--resume", resume, "continue the checkpoint in --out");
   app.add_option("--seed", seed, "seed of the weights, the scenes and the batches")->capture_default_str();
   app.add_option("--threads", threads, "torch threads")->capture_default_str();
@@ -310,6 +313,11 @@ int main(int argc, char** argv) {
   eval->add_option("--block", eval_block, "samples per model call")->capture_default_str();
   eval->add_option("--json", eval_out, "write the per-scene results here");
   eval->add_option("--dry", eval_dry, "output = dry*input + (1-dry)*estimate")->capture_default_str();
+  double oracle_gain = 0;
+  eval->add_option("--oracle-gain", oracle_gain,
+                   "instead of --model's output, score the oracle STFT gain min(|clean|/|beam|, G) (the ceiling of "
+                   "any gain model)")
+      ->capture_default_str();
   eval_scene.duration_s = 10.0;
   eval_scene.add(*eval);
 
@@ -383,9 +391,11 @@ int main(int argc, char** argv) {
       const auto examples = eval_scene.build(is_mix);
       // Stream 4: evaluation scenes never overlap the training (1) or validation (2) streams.
       const auto set = render_examples(examples, eval_seed, 4, eval_scenes, 2, providers());
-      const auto result = evaluate_enhancer({model, eval_block, eval_dry}, set);
+      const auto result =
+          oracle_gain > 0 ? evaluate_oracle_gain(set, oracle_gain) : evaluate_enhancer({model, eval_block, eval_dry}, set);
       const auto& m = result.at("mean");
-      std::printf("%s on %zu scenes (%s): SI-SDR %.2f -> %.2f dB (%+.2f), STOI %.3f -> %.3f (%+.3f)\n", model.c_str(),
+      std::printf("%s on %zu scenes (%s): SI-SDR %.2f -> %.2f dB (%+.2f), STOI %.3f -> %.3f (%+.3f)\n",
+                  result.at("model").get<std::string>().c_str(),
                   set.size(), eval_scene.voices.c_str(), m.at("si_sdr_in_db").get<double>(),
                   m.at("si_sdr_out_db").get<double>(), m.at("si_sdr_gain_db").get<double>(),
                   m.at("stoi_in").get<double>(), m.at("stoi_out").get<double>(), m.at("stoi_gain").get<double>());

@@ -187,3 +187,14 @@ TEST(MasaTrain, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   mix.examples.interference = false;
   expect_refused(mix, "demucsmix needs the interference beam");
 }
+
+TEST(MasaTrain, PatienceExtendsTheTimeLimitWhileValidationImproves) {
+  RunBudget b;
+  b.time_limit_min = 120;
+  EXPECT_FALSE(b.should_stop(100 * 60, 0));
+  EXPECT_TRUE(b.should_stop(121 * 60, 0));  // no patience: the time limit
+  b.patience_min = 30;
+  EXPECT_FALSE(b.should_stop(121 * 60, 100 * 60));  // best 21 min ago: go on
+  EXPECT_TRUE(b.should_stop(131 * 60, 100 * 60));   // 31 min without improvement
+  EXPECT_FALSE(b.should_stop(90 * 60, 0));          // never before the time limit
+}

@@ -15,8 +15,17 @@ namespace masa::training {
 struct RunBudget {
   int64_t steps = 1000;
   double time_limit_min = 0.0;  // 0 = none; the run stops at the first step past it
+  // With a time limit: keep going past it while the best validation is younger than this many
+  // minutes ("at least the time limit, or until validation has not improved for patience
+  // minutes, whichever is later"). 0 = stop at the time limit.
+  double patience_min = 0.0;
 
   bool out_of_time(double wall_s) const { return time_limit_min > 0 && wall_s >= time_limit_min * 60.0; }
+  // out_of_time, extended by the patience: best_wall_s is the wall time of the best validation.
+  bool should_stop(double wall_s, double best_wall_s) const {
+    if (!out_of_time(wall_s)) return false;
+    return patience_min <= 0 || wall_s - best_wall_s >= patience_min * 60.0;
+  }
   // Seconds left: by the step rate of this segment (`done` steps in `segment_s`), capped by the
   // time limit.
   double eta_s(int64_t step, int64_t done, double segment_s, double wall_s) const;
