@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <random>
 #include <sstream>
 
 #include "command_registry.hpp"
 #include "masa/runtime/agent.hpp"
 #include "offline_run.hpp"
+#include "temp_dirs.hpp"
 #include "scene_eval.hpp"
 
 namespace {
@@ -26,26 +26,6 @@ std::vector<std::string> split_sets(const std::string& text) {
     if (!item.empty()) out.push_back(item);
   if (out.empty()) throw ConfigError("--sets " + text + ": expected a comma-separated list of set names or YAML paths");
   return out;
-}
-
-// Removes a directory on scope exit unless told to keep it.
-struct ScratchDir {
-  fs::path path;
-  bool keep = false;
-  ~ScratchDir() {
-    std::error_code ec;
-    if (!keep && !path.empty()) fs::remove_all(path, ec);
-  }
-};
-
-fs::path fresh_temp_dir() {
-  std::random_device rd;
-  for (int i = 0; i < 100; ++i) {
-    const fs::path p = fs::temp_directory_path() / ("masa-eval-" + std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000));
-    std::error_code ec;
-    if (fs::create_directory(p, ec)) return p;
-  }
-  throw ConfigError(fs::temp_directory_path().string() + ": cannot create a temporary directory");
 }
 
 // --preset: the scene comes from `masa sim`, when this build has it.
@@ -94,19 +74,15 @@ std::function<int()> add_eval(CLI::App& app) {
   return [o] {
     const auto sets = split_sets(o->sets);
     const auto window = masa::cli::parse_window(o->window);
-    ScratchDir scratch;
-    fs::path work;
-    if (o->out.empty()) {
-      scratch.path = fresh_temp_dir();
-      work = scratch.path;
-    } else {
-      // Written beside --out and renamed into place at the end: a failed eval leaves an existing
-      // --out as it was, and --out may not hold the scene it reads.
+    // Written beside --out (or a temporary --out) and renamed into place at the end: a failed or
+    // interrupted eval leaves an existing --out as it was, and --out may not hold the scene it reads.
+    if (!o->out.empty()) {
       masa::cli::check_destination(o->out, o->overwrite);
       if (!o->scene.empty()) masa::cli::check_destination_spares(o->out, o->scene, "scene");
-      scratch.path = masa::cli::make_temp_dir_beside(o->out);
-      work = scratch.path;
     }
+    const fs::path dest = o->out.empty() ? fs::temp_directory_path() / ("masa-eval-" + std::to_string(::getpid())) : o->out;
+    masa::cli::TempDirBeside scratch(dest);
+    const fs::path work = scratch.path();
     const fs::path scene_dir = o->preset.empty() ? o->scene : simulate_preset(o->preset, work / "scene");
     const auto scene = masa::cli::load_scene(scene_dir);
     const auto overrides = masa::cli::overrides_per_set(sets, o->overrides, {});
@@ -124,8 +100,7 @@ std::function<int()> add_eval(CLI::App& app) {
     if (!o->out.empty()) {
       std::ofstream(work / "table.md") << md;
       std::ofstream(work / "table.json") << js.dump(2) << "\n";
-      masa::cli::commit_directory(work, o->out, o->overwrite);
-      scratch.keep = true;
+      scratch.commit(o->out, o->overwrite);
     }
     if (o->json)
       std::cout << js.dump(2) << "\n";

@@ -18,6 +18,7 @@
 #include "masa/runtime/run_recorder.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "masa/runtime/topic_type.hpp"
+#include "temp_dirs.hpp"
 
 namespace masa::cli {
 
@@ -145,18 +146,6 @@ void commit_directory(const fs::path& tmp, const fs::path& dest, bool overwrite)
 
 namespace {
 
-// Removes the temporary directory unless the run completed.
-struct TempDirGuard {
-  fs::path path;
-  bool keep = false;
-  ~TempDirGuard() {
-    if (!keep) {
-      std::error_code ec;
-      fs::remove_all(path, ec);
-    }
-  }
-};
-
 nlohmann::json resolved_set(const rt::Graph& g) {
   nlohmann::json j;
   j["name"] = g.set_name;
@@ -243,10 +232,10 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   std::vector<std::vector<float>> channels;
   for (int c = 0; c < input.channels; ++c) channels.push_back(input.channel(c));
 
-  TempDirGuard tmp{make_temp_dir_beside(req.out)};
+  TempDirBeside tmp(req.out);
   const auto wall0 = std::chrono::steady_clock::now();
   rt::OfflineExecutor exec(graph, [](const std::string& s) { spdlog::warn("{}", s); });
-  rt::RunRecorder recorder(tmp.path, graph);
+  rt::RunRecorder recorder(tmp.path(), graph);
   // The recorder, plus the request's own tap when it has one.
   struct Tap : rt::OfflineObserver {
     rt::RunRecorder* recorder;
@@ -299,12 +288,11 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   manifest["wall_seconds"] = wall;
   manifest["real_time_factor"] = seconds > 0 ? wall / seconds : 0.0;  // < 1 is faster than real time
   {
-    std::ofstream m(tmp.path / "manifest.json");
+    std::ofstream m(tmp.path() / "manifest.json");
     m << manifest.dump(2) << "\n";
-    if (!m) throw rt::ConfigError((tmp.path / "manifest.json").string() + ": cannot write");
+    if (!m) throw rt::ConfigError((tmp.path() / "manifest.json").string() + ": cannot write");
   }
-  commit_directory(tmp.path, req.out, req.overwrite);
-  tmp.keep = true;
+  tmp.commit(req.out, req.overwrite);
   return manifest;
 }
 

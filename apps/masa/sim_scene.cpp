@@ -18,6 +18,7 @@
 #include "masa/speech_corpus/speech_corpus.hpp"
 #include "masa/urban_sounds/urban_sounds.hpp"
 #include "offline_run.hpp"
+#include "temp_dirs.hpp"
 
 namespace masa::cli {
 
@@ -483,19 +484,6 @@ void write_scene_files(const sim::RenderedScene& r, const fs::path& dir) {
   if (!out) throw ConfigError((dir / "truth.json").string() + ": write failed");
 }
 
-namespace {
-struct TempDir {
-  fs::path path;
-  bool keep = false;
-  ~TempDir() {
-    if (!keep) {
-      std::error_code ec;
-      fs::remove_all(path, ec);
-    }
-  }
-};
-}  // namespace
-
 SimResult simulate_scene(const SimRequest& req) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path data = req.data_dir.empty() ? rt::default_data_dir() : req.data_dir;
@@ -513,10 +501,9 @@ SimResult simulate_scene(const SimRequest& req) {
     throw ConfigError(spec.name + ": " + e.what());
   }
   if (req.progress) req.progress("writing files", 1.0);
-  TempDir tmp{make_temp_dir_beside(req.out)};
-  write_scene_files(scene, tmp.path);
-  commit_directory(tmp.path, req.out, req.overwrite);
-  tmp.keep = true;
+  TempDirBeside tmp(req.out);
+  write_scene_files(scene, tmp.path());
+  tmp.commit(req.out, req.overwrite);
   SimResult res;
   res.truth = scene_truth(scene);
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,6 +1,11 @@
 // `masa run` end to end through the real binary: outputs, manifest, and every bad input of the
 // spine issue — each with its message, a non-zero exit, and nothing half-written.
 #include <gtest/gtest.h>
+#include <chrono>
+#include <thread>
+#include <csignal>
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -16,6 +21,8 @@
 
 namespace fs = std::filesystem;
 using masa::audio_io::AudioData;
+
+extern char** environ;
 
 namespace {
 
@@ -170,6 +177,40 @@ TEST_F(MasaRun, AFifoInputIsRefusedNotWaitedOn) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("pipe.wav: not a regular file"), std::string::npos) << r.output;
   expect_nothing_written();
+}
+
+// SIGTERM or SIGINT during a run left its 15-19 MB temporary directory behind.
+TEST_F(MasaRun, AnInterruptedRunLeavesNoTemporaryDirectory) {
+  const fs::path input = wav("long.wav", 48000, 3, 240.0);
+  for (int sig : {SIGTERM, SIGINT}) {
+    const std::string out = (dir_ / "out").string();
+    std::vector<std::string> args = {MASA_BINARY, "run", "SoundLoc", "--input", input.string(), "--out", out};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, MASA_BINARY, &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    // Wait (with a deadline) until the run has made its temporary directory, then stop it.
+    auto partial = [&] {
+      for (const auto& e : fs::directory_iterator(dir_))
+        if (e.path().filename().string().rfind(".out.partial-", 0) == 0) return true;
+      return false;
+    };
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!partial() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(partial()) << "the run never made its temporary directory";
+    ASSERT_EQ(::kill(pid, sig), 0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << "status " << status;
+    EXPECT_FALSE(partial()) << "signal " << sig << " left the temporary directory";
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+  }
 }
 
 TEST_F(MasaRun, UnknownSet) {
