@@ -21,7 +21,7 @@ done
 packages=(
   # toolchain
   cmake ninja-build g++ pkg-config git ccache
-  # libraries (DESIGN §8)
+  # libraries (docs/design.md §8)
   libfftw3-dev libeigen3-dev libsndfile1-dev libsoxr-dev libyaml-cpp-dev libspdlog-dev
   libcli11-dev nlohmann-json3-dev libssl-dev libsvm-dev libwebrtc-audio-processing-dev
   libjack-jackd2-dev jackd2 cyclonedds-dev cyclonedds-tools

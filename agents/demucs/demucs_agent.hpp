@@ -1,5 +1,5 @@
 #pragma once
-// Shared adapter of the demucs and demucsmix agents (specs/models.md §2). 16 kHz audio arrives in
+// Shared adapter of the demucs and demucsmix agents (docs/models.md §5.2). 16 kHz audio arrives in
 // /jackaudio messages (mono) or /jackaudiostereo ([target, interference] interleaved); it is cut
 // into blocks of input_length seconds; each full block is enhanced by one offline pass of the
 // model (no state carried between blocks, as the reference runs it) right inside the message

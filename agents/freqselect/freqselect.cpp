@@ -1,6 +1,7 @@
 // freqselect: urban-sound class of the reference mic → the frequencies soundloc must ignore
-// (paper §"Frequency Selection based on Source Type", spec §4.6, decision D4). A thin adapter:
-// features and classifier are masa::classification; this file binds them to ports and topics.
+// (paper §"Frequency Selection based on Source Type", docs/design.md §12.2, docs/decisions.md D4).
+// A thin adapter: features and classifier are masa::classification; this file binds them to
+// ports and topics.
 #include <algorithm>
 #include <cmath>
 #include <fstream>

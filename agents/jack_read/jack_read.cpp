@@ -1,6 +1,6 @@
 // jack_read: the JACK→DDS end of the bridge (reference: rosjack READ mode, rosjack_read). The
 // first mic, resampled to 16 kHz by the host, goes out on /jackaudio in messages of 1024 samples
-// (decision D7), stamped with the 48 kHz sample clock of their first sample (D6).
+// (docs/decisions.md D7), stamped with the 48 kHz sample clock of their first sample (D6).
 #include "masa/runtime/registry.hpp"
 
 namespace masa::agents {

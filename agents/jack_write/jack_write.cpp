@@ -1,7 +1,7 @@
 // jack_write: the DDS→JACK end of the bridge (reference: rosjack WRITE mode). JackAudio
 // messages (16 kHz by default, mono or interleaved) are upsampled to 48 kHz as they arrive and
 // go through a jitter buffer (about 1 s by default, start-up fill target, underrun/overrun
-// counters; decision D5) to the 48 kHz output, which the host exposes as a JACK port.
+// counters; docs/decisions.md D5) to the 48 kHz output, which the host exposes as a JACK port.
 #include <algorithm>
 #include <cmath>
 

@@ -1,5 +1,5 @@
 // onlinesqa: VAD-gated online speech-quality assessment of the enhanced speech (paper section
-// "Online Speech Quality Assessment"; specs/soundloc_beamform_graph.md §4.6, models.md §3.5).
+// "Online Speech Quality Assessment"; docs/design.md §12.2, docs/quality_estimation.md §4).
 //
 // /jackaudio_filtered (16 kHz mono) is kept in a ring of one capture window (t_w); every hop
 // (t_h) samples, sample-accurately, the last window is checked — non-finite samples, digital

@@ -1,4 +1,4 @@
-// soundloc: multi-speaker DOA tracking (spec §1, decisions D2/D3). A thin adapter: the
+// soundloc: multi-speaker DOA tracking (docs/design.md §9, docs/decisions.md D2/D3). A thin adapter: the
 // algorithm is masa::localization::SoundLocalizer; this file binds it to ports, topics and
 // parameters.
 #include <algorithm>
@@ -132,7 +132,7 @@ class SoundLoc : public rt::Agent {
 
  private:
   void on_frequencies(const msg::Frequencies& m) {
-    // The array length counts, not the `size` field (spec B10).
+    // The array length counts, not the `size` field (docs/decisions.md B10).
     if (loc_.set_mask(m.w.span()) > 0) bad_freq_->raise();
   }
 

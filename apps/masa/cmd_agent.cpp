@@ -1,4 +1,4 @@
-// masa agent NAME: one agent as its own process (the distributed executor, DESIGN §3). Audio
+// masa agent NAME: one agent as its own process (the distributed executor, docs/design.md §3.3). Audio
 // over JACK ports (48 kHz: input_1..K and one port per output channel), messages over DDS
 // under their ROS 2 names. Prints a MASA_READY line once running; SIGINT/SIGTERM stop it.
 #include <fstream>

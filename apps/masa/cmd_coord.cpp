@@ -1,6 +1,6 @@
 // masa coord SET: the set's agents as processes (`masa agent NAME --in-set SET`), started in the
 // set's order, each awaited until it prints its MASA_READY line (no fixed sleeps). Then the JACK
-// inputs are connected explicitly (decision D1), logs are multiplexed with "[agent]" prefixes, a
+// inputs are connected explicitly (docs/decisions.md D1), logs are multiplexed with "[agent]" prefixes, a
 // crashed agent is restarted, `masa coord restart AGENT` restarts one by hand, and SIGINT/SIGTERM
 // stop every agent (children also get PDEATHSIG, so none outlives a killed coordinator).
 #include <fcntl.h>
@@ -347,7 +347,7 @@ class Coordinator {
     return masa::live::jack_find_ports(jack_, spec, flags);
   }
 
-  // D1: every JACK input of an agent is connected here, the k-th capture port to input_k.
+  // docs/decisions.md D1: every JACK input of an agent is connected here, the k-th capture port to input_k.
   void connect_ports(AgentProc& a) {
     if (jack_ == nullptr) return;
     if (!a.inputs.empty()) {

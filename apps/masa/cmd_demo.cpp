@@ -1,4 +1,4 @@
-// masa demo: the main job (DESIGN §1, issue 14). Simulates the `paper` scene (cached in the output
+// masa demo: the main job (docs/design.md §1, issue 14). Simulates the `paper` scene (cached in the output
 // folder), runs Linear, FrequencySelection, DOACorrection and DOACorrectionMix on it with the
 // offline executor one after another, scores the last 30 s, prints the table beside the paper's
 // Table "globalresults", and writes the enhanced WAVs and a report with figures per set, timing

@@ -9,7 +9,7 @@
 
 namespace masa::cli {
 
-// Exit codes of DESIGN §7.
+// Exit codes of docs/design.md §7.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 1;
 inline constexpr int kExitUsage = 2;

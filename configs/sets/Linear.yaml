@@ -1,5 +1,5 @@
 # The paper's Linear set: soundloc → dummy optimizer (most confident DOA every 1.5 s) →
-# phase beamformer → demucs. Reference values: specs/soundloc_beamform_graph.md §4.4.
+# phase beamformer → demucs. Reference values: docs/design.md §12.1.
 name: Linear
 description: localize, steer, enhance — no feedback
 array: aira3

@@ -1,4 +1,4 @@
-# Room simulation (DESIGN §6): image sources in shoebox rooms, FFT convolution, moving
+# Room simulation (docs/design.md §6.1): image sources in shoebox rooms, FFT convolution, moving
 # sources, diffuse and sensor noise, scene rendering and the random scene generator. Pure:
 # plain structs in, samples out; YAML and files live in apps/.
 masa_library(sim

@@ -1,6 +1,6 @@
 enable_language(C)
 # masa_dds: the DDS transport (Cyclone DDS, ROS 2 naming). C types come from interfaces/idl
-# through idlc; the C++ messages are mapped to them here and nowhere else (DESIGN §3 rule 4).
+# through idlc; the C++ messages are mapped to them here and nowhere else (docs/design.md §3.2 rule 4).
 find_package(CycloneDDS REQUIRED)
 set(MASA_IDL_DIR "${PROJECT_SOURCE_DIR}/interfaces/idl")
 set(MASA_IDL_FILES Time Header Float32 DOA Frequencies JackAudio Tracks Levels SoundClass Quality ProcessStats)

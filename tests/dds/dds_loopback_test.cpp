@@ -51,7 +51,7 @@ TEST_F(DdsLoopback, ReaderWithoutTypeInformationReceivesThetaAndThetaEst) {
   const int wt = ours.add_writer("/theta", msg::Float32::kRosType);
   const int wd = ours.add_writer("/theta_est", msg::DOA::kRosType);
   ASSERT_TRUE(wait_until([&] { return ours.matched_readers(wt) > 0 && ours.matched_readers(wd) > 0; }, 10));
-  // Volatile readers can miss what is written right after the match (spec pitfall 5): resend
+  // Volatile readers can miss what is written right after the match (docs/design.md §4.4 pitfall 5): resend
   // until the first arrives, then count the rest exactly.
   constexpr float kProbe = -1.0f;  // not one of the data values below
   msg::DOA d;
@@ -105,7 +105,7 @@ TEST_F(DdsLoopback, MalformedSamplesAreDroppedAndCounted) {
   const int w = sender.add_writer("/theta_est", msg::DOA::kRosType);
   const int wt = sender.add_writer("/theta", msg::Float32::kRosType);
   ASSERT_TRUE(wait_until([&] { return sender.matched_readers(w) > 0 && sender.matched_readers(wt) > 0; }, 10));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // pitfall 5
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // docs/design.md §4.4 pitfall 5
   msg::DOA ok;
   ok.doas = {1.0f};
   ok.confs = {1.0f};

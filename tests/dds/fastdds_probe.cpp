@@ -1,6 +1,7 @@
 // The same ROS 2 stand-in as ros2_probe, built with Fast DDS (ROS 2's default middleware) and
-// fastddsgen types (no -typeobject: no type information, spec pitfall 3). Loopback only, set
-// in code (spec: interface whitelist 127.0.0.1, no builtin transports, loopback locators).
+// fastddsgen types (no -typeobject: no type information, docs/design.md §4.4 pitfall 3).
+// Loopback only, set in code (docs/design.md §4.4: interface whitelist 127.0.0.1, no builtin
+// transports, loopback locators).
 //
 //   fastdds_probe listen SECONDS N    print rt/theta and rt/theta_est samples; 0 once N of each
 //   fastdds_probe send-freq N         publish N rt/doafrequencies samples {1000, 2000} Hz
@@ -129,7 +130,7 @@ int send_freq(int n) {
     if (!matched) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (!matched) return 3;
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // spec pitfall 5
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // docs/design.md §4.4 pitfall 5
   for (int i = 0; i < n; ++i) {
     soundloc::msg::dds_::Frequencies_ m;
     m.w({1000.0f, 2000.0f});

@@ -1,4 +1,4 @@
-// Which θ_est the optimizer takes (spec §4.6).
+// Which θ_est the optimizer takes (docs/design.md §12.2).
 #include <gtest/gtest.h>
 
 #include <array>

@@ -77,7 +77,7 @@ TEST_F(Coord, StartsConnectsRestartsAndStopsWithoutOrphans) {
     pids.insert(p);
   }
   ASSERT_FALSE(wait_line(coord, "\\[coord\\] all agents ready", 10, line).empty()) << coord.output();
-  // D1: the mic inputs were connected by the coordinator.
+  // docs/decisions.md D1: the mic inputs were connected by the coordinator.
   EXPECT_NE(coord.output().find("[coord] connected system:capture_3 -> test_block_probe:input_3"), std::string::npos)
       << coord.output();
   // Agent logs are multiplexed with their prefix.

@@ -30,7 +30,7 @@ TEST(Coherence, ExactLagsGiveTheAzimuthEverywhere) {
 }
 
 TEST(Coherence, IntegerLagsStayWithinTheSpecOracle) {
-  // Spec §1.10: integer lags (no interpolation) give errors of 0–1.6°; the fit over all three
+  // docs/design.md §9.4: integer lags (no interpolation) give errors of 0–1.6°; the fit over all three
   // pairs must do no worse than ±2° at the 24 test angles.
   const auto pairs = geometry_to_pairs(test::aira3(), 48000.0);
   PairLagsToDoa c;

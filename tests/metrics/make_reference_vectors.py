@@ -8,7 +8,7 @@ Writes float32 WAV signal pairs and expected.json with the values the establishe
 implementations give:
   * SDR: mir_eval.separation.bss_eval_sources (the real mir_eval 0.7 package, Debian's).
   * STOI/ESTOI: pystoi is not installable here (no PyPI), so this script re-states pystoi 0.4's
-    algorithm in numpy, step by step from its documented behaviour (/work/shared/specs/metrics.md),
+    algorithm in numpy, step by step from its documented behaviour (docs/design.md §6.2),
     using scipy.signal.resample_poly with the Octave-designed window exactly as pystoi's
     resample_oct does. It is an independent second implementation of the C++ code, sharing no
     code with it.

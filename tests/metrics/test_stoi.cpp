@@ -35,7 +35,7 @@ double estoi(const std::vector<double>& x, const std::vector<double>& y, int fs)
 }  // namespace
 
 TEST(StoiBands, MatchTheSpecBinRanges) {
-  // metrics.md §1 step 4 (inclusive ranges there; [first, last) here).
+  // docs/design.md §6.2, STOI step 4 (inclusive ranges there; [first, last) here).
   const int lo[15] = {7, 9, 11, 14, 17, 22, 27, 34, 43, 55, 69, 87, 109, 138, 174};
   const int hi[15] = {8, 10, 13, 16, 21, 26, 33, 42, 54, 68, 86, 108, 137, 173, 218};
   const auto b = m::stoi_band_bins();

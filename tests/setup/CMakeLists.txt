@@ -14,6 +14,11 @@ add_test(NAME SetupPathCheckRefusesALanguageLinkAndAnUnownedPath
 set_tests_properties(SetupPathCheckRefusesALanguageLinkAndAnUnownedPath PROPERTIES LABELS unit TIMEOUT 60
   PASS_REGULAR_EXPRESSION "UNOWNED  /etc/hostname.*MISSING  /usr/share/asterisk/sounds/en/hello-world.g722")
 
+# Citations resolve inside the repository: no reference to the shared design notes kept beside
+# it, and every `docs/FILE.md §N` / `docs/decisions.md Dn` names an existing heading.
+add_test(NAME DocsCiteOnlyTheRepository COMMAND bash "${MASA_SOURCE_DIR}/scripts/check_doc_references.sh" "${MASA_SOURCE_DIR}")
+set_tests_properties(DocsCiteOnlyTheRepository PROPERTIES LABELS unit TIMEOUT 60)
+
 # cmake --install into a temporary prefix, then `masa demo` from there.
 add_test(NAME InstalledMasaRunsTheDemoFromItsPrefix
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh" "${CMAKE_BINARY_DIR}")

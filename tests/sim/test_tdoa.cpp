@@ -1,6 +1,6 @@
 // Geometry as the signals carry it: GCC-PHAT time differences on anechoic scenes match the
 // exact geometry (near field) within 0.25 samples, a distant source at 24 azimuths matches
-// DESIGN §2's far-field model, and a moving source follows its azimuth track.
+// the far-field model of docs/design.md §2.2, and a moving source follows its azimuth track.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -65,7 +65,7 @@ TEST(VoiceActivity, RecordedPromptIsMostlyVoice) {
 }
 
 TEST(VoiceActivity, LoudNoiseIsCalledVoiceQuietNoiseMostlyNot) {
-  // The documented limitation (specs §2): no noise detector.
+  // The documented limitation (docs/quality_estimation.md §5): no noise detector.
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   std::vector<float> loud(5 * 16000), quiet(5 * 16000);

@@ -73,7 +73,7 @@ torch::Tensor to_tensor(const float* x, int64_t n) {
 }
 
 // m split into the target as the beam passes it, a·clean with a = <m, clean>/<clean, clean> the
-// least-squares gain, and the rest (specs/models.md §2.3 step 2).
+// least-squares gain, and the rest (docs/training.md §8.2 step 2).
 struct BeamParts {
   torch::Tensor speech, noise;
 };

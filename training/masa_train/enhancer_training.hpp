@@ -1,6 +1,6 @@
 #pragma once
-// Training of the demucs and demucsmix enhancers on beamformer output (specs/models.md §1.13,
-// §2.3, §5.5): batches of random segments from the example pool, L1 + multi-resolution STFT
+// Training of the demucs and demucsmix enhancers on beamformer output (docs/training.md §4,
+// §8.2, §8.3): batches of random segments from the example pool, L1 + multi-resolution STFT
 // loss (demucsmix: speech and noise terms), Adam, validation on held-out seeds, best-model export.
 #include <cstdint>
 #include <filesystem>

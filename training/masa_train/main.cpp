@@ -1,4 +1,4 @@
-// masa-train: trains the project's own models on simulated scenes (specs/models.md §5.5–5.6).
+// masa-train: trains the project's own models on simulated scenes (docs/training.md §8.3, §8.4).
 //   masa-train demucs    --out DIR [--steps N] [--time-limit MIN] [--export models/demucs-small.safetensors]
 //   masa-train demucsmix --out DIR ...
 //   masa-train lstmmask  --out DIR ...   (and lstmmaskmix: the streaming STFT-mask enhancers)

@@ -1,5 +1,5 @@
 #pragma once
-// Labelled windows for the quality estimator (specs/models.md §5.6): 3-s windows of what the
+// Labelled windows for the quality estimator (docs/training.md §8.4): 3-s windows of what the
 // onlinesqa agent will hear — beamformer outputs steered 0–30° off the target, the enhancers'
 // outputs on them, the raw reference mic, and the clean image with added noise — each labelled
 // with its intrusive STOI and SI-SDR against the target's reverberant image (libs/metrics).

@@ -1,5 +1,5 @@
 #pragma once
-// Training of the QE-S quality estimator (specs/models.md §5.6) on labelled windows
+// Training of the QE-S quality estimator (docs/training.md §8.4) on labelled windows
 // (quality_dataset.hpp): L1 on STOI plus L1 on the scaled SI-SDR, Adam, batches of 32,
 // validation on held-out scenes (MAE, Pearson, Spearman), best-model export.
 #include <filesystem>

@@ -1,5 +1,5 @@
 #pragma once
-// The denoiser's multi-resolution STFT loss (specs/models.md §1.12): spectral convergence and
+// The denoiser's multi-resolution STFT loss (docs/training.md §8.1): spectral convergence and
 // log-magnitude distance averaged over three resolutions, and the waveform L1 beside it.
 #include <torch/torch.h>
 

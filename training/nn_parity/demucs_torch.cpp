@@ -15,7 +15,7 @@ torch::Tensor kernel() {
 }
 }  // namespace
 
-// Written from the definitions in specs/models.md §1.5 with torch ops (cross-correlation with
+// Written from the definitions in docs/models.md §4.6 with torch ops (cross-correlation with
 // padding 56), independently of the engine's loop implementation.
 torch::Tensor upsample2(const torch::Tensor& x) {
   const auto B = x.size(0), C = x.size(1), T = x.size(2);

@@ -132,8 +132,8 @@ TEST(QeTorch, StateNamesAndShapesAreTheEngineFile) {
     EXPECT_EQ(state.at(name).shape, shape) << name;
     if (name.rfind("feature_", 0) != 0) params += state.at(name).numel();
   }
-  // specs/models.md §5.6 says 172,484; that count gives the attention scores v a bias (2 × 1). The
-  // fixed architecture has v without bias.
+  // The first design sketch counted 172,484 (docs/quality_estimation.md §1); that count gives the
+  // attention scores v a bias (2 × 1). The fixed architecture has v without bias.
   EXPECT_EQ(params, 172482);
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// QE-S (specs/models.md §5.6) in libtorch, the twin of masa::quality::QeSmall: same layers, same
+// QE-S (docs/quality_estimation.md §1) in libtorch, the twin of masa::quality::QeSmall: same layers, same
 // mel filterbank (built by the engine's qe_mel_filterbank()), parameter names equal to the
 // safetensors tensor names (conv1.weight, gru.weight_ih_l0_reverse, att_stoi.proj.weight,
 // head_stoi.0.weight, feature_mean, …), so state() writes a file the engine loads as is.

@@ -73,7 +73,7 @@ function drawPolar() {
   for (const f of [1 / 3, 2 / 3, 1]) { g.beginPath(); g.arc(cx, cy, R * f, 0, 2 * Math.PI); g.stroke(); }
   g.fillStyle = "#555";
   g.font = "11px sans-serif";
-  // DESIGN §2: 0° = front (up on screen), +90° = left.
+  // docs/design.md §2.1: 0° = front (up on screen), +90° = left.
   for (const [a, txt] of [[0, "0°"], [90, "90°"], [180, "180°"], [-90, "−90°"]]) {
     const r = (a * Math.PI) / 180;
     g.fillText(txt, cx - Math.sin(r) * (R + 10) - 10, cy - Math.cos(r) * (R + 10) + 4);

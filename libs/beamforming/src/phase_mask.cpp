@@ -64,7 +64,8 @@ int phase_mask_spectra(std::span<const std::complex<float>> spectra, const Steer
     bool accept = false;
     if (mbar > threshold) {
       for (int m = 0; m < M; ++m) u[static_cast<size_t>(m)] = std::conj(steering.weights(m)[k]) * spectra[static_cast<size_t>(m) * B + k];
-      // |wrap(ψa − ψb)| = |arg(ua · conj(ub))|: the fold of §2.3 without wrapping by hand.
+      // |wrap(ψa − ψb)| = |arg(ua · conj(ub))|: the fold of docs/design.md §10.2 without wrapping
+      // by hand.
       float sum = 0.0f;
       for (int a = 0; a < M && sum < limit_sum; ++a) {
         for (int b = a + 1; b < M; ++b) {

@@ -306,7 +306,7 @@ static_assert(offsetof(DoaWire, c) == 0 && offsetof(JackAudioWire, c) == 0 && of
               offsetof(QualityWire, c) == 0 && offsetof(ProcessStatsWire, c) == 0);
 
 constexpr int kDepth = 10;       // ROS 2 default
-constexpr int kAudioDepth = 100; // DESIGN §4: audio keeps more
+constexpr int kAudioDepth = 100; // docs/design.md §4.1: audio keeps more
 
 const TypeSupport kTypes[] = {
     {msg::Float32::kRosType, &std_msgs_msg_dds__Float32__desc, sizeof(msg::Float32), sizeof(std_msgs_msg_dds__Float32_), kDepth,

@@ -93,7 +93,7 @@ def numel(shape):
 
 
 def shapes(cfg, arch):
-    """The official keys and shapes (specs/models.md §1.9, §2.2)."""
+    """The official keys and shapes (docs/models.md §4.5, §5.1)."""
     h = []
     c = cfg["hidden"]
     for _ in range(cfg["depth"]):

@@ -1,6 +1,6 @@
 #pragma once
 // A vector with a fixed capacity stored inline, so messages are trivially copyable and
-// publishing one never allocates (the real-time rule of DESIGN §3).
+// publishing one never allocates (the real-time rule of docs/design.md §3.2).
 #include <algorithm>
 #include <array>
 #include <cstddef>

@@ -1,5 +1,5 @@
 #pragma once
-// Every message type of DESIGN §4, defined once. Field order and names follow the ROS 2 .msg
+// Every message type of docs/design.md §4.3, defined once. Field order and names follow the ROS 2 .msg
 // files (interfaces/); the DDS transport maps them from here. Arrays have a fixed capacity so
 // that a message is a plain value: publishing copies it and never allocates.
 //
@@ -25,7 +25,7 @@ struct Time {
 Time sample_clock_to_time(int64_t sample);
 int64_t time_to_sample_clock(const Time& t);
 
-// std_msgs/Header: stamp = the input sample clock (DESIGN §2, decision D6).
+// std_msgs/Header: stamp = the input sample clock (docs/design.md §2.5, docs/decisions.md D6).
 struct Header {
   Time stamp;
   FixedVector<char, 32> frame_id;

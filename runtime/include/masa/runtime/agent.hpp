@@ -1,5 +1,5 @@
 #pragma once
-// The agent API (DESIGN §3 rule 2). An agent declares its ports, topics, parameters, timers and
+// The agent API (docs/design.md §3.2 rule 2). An agent declares its ports, topics, parameters, timers and
 // counters once in declare(), then lives through configure → activate → process… → deactivate.
 // It cannot tell how it is hosted: the same object runs under every executor.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// A microphone array as plain data (DESIGN §2: metres; x front, y left, z up; mic0 = reference).
+// A microphone array as plain data (docs/design.md §2.1: metres; x front, y left, z up; mic0 = reference).
 #include <array>
 #include <optional>
 #include <string>
@@ -7,7 +7,7 @@
 
 namespace masa {
 
-inline constexpr double kSpeedOfSound = 343.0;  // m/s, the one shared constant (DESIGN §2)
+inline constexpr double kSpeedOfSound = 343.0;  // m/s, the one shared constant (docs/design.md §2.3)
 
 struct MicPosition {
   double x = 0.0, y = 0.0, z = 0.0;

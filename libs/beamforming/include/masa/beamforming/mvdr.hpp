@@ -1,5 +1,5 @@
 #pragma once
-// MVDR (minimum variance distortionless response, §2.6) per frequency bin with a recursively
+// MVDR (minimum variance distortionless response, docs/design.md §10.4) per frequency bin with a recursively
 // smoothed spatial covariance: R_k ← α R_k + (1 − α) x xᴴ, w = (R + λI)⁻¹a / (aᴴ(R + λI)⁻¹a),
 // λ = diag_loading · tr(R)/M. The distortionless constraint keeps a source exactly in the
 // steered direction (wᴴa = 1); bins outside [freq_min, freq_max] or too quiet get

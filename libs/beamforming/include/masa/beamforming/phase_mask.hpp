@@ -1,5 +1,5 @@
 #pragma once
-// Phase-based binary frequency masking (§2.3): a bin belongs to the steered source when the
+// Phase-based binary frequency masking (docs/design.md §10.2): a bin belongs to the steered source when the
 // steering-compensated mic phases agree. Output magnitude = mean mic magnitude, output phase =
 // the reference mic's; rejected bins are attenuated by mag_mult, not removed.
 #include <complex>

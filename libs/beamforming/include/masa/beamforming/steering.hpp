@@ -1,7 +1,7 @@
 #pragma once
 // Far-field steering weights for an L-point real FFT (bins 0..L/2): w_m[k] = exp(-j 2π f_k τ_m),
 // τ_m = arrival time at mic m minus arrival time at mic0 for a source at azimuth θ
-// (specs/soundloc_beamform_graph.md §2.2). conj(w_m[k]) · X_m[k] aligns mic m onto mic0.
+// (docs/design.md §10.1). conj(w_m[k]) · X_m[k] aligns mic m onto mic0.
 #include <complex>
 #include <span>
 #include <vector>

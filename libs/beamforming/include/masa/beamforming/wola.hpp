@@ -1,5 +1,5 @@
 #pragma once
-// Weighted overlap-add framing of §2.2: frames of L = 2N samples with a 50 % hop of N, a
+// Weighted overlap-add framing of docs/design.md §10.1: frames of L = 2N samples with a 50 % hop of N, a
 // square-root periodic Hann window for analysis and for synthesis (their product sums to one
 // at 50 % hop, so identity processing is exact), L-point real FFTs through FFTW.
 // Output block b is the frame-b spectrum's contribution plus the tail of frame b-1: the

@@ -1,5 +1,5 @@
 #pragma once
-// A class' "dominant frequencies" (decision D4): the prominent peaks of its long-term average
+// A class' "dominant frequencies" (docs/decisions.md D4): the prominent peaks of its long-term average
 // power spectrum inside soundloc's analysis band. These are what freqselect tells soundloc to
 // notch out.
 #include <cstddef>

@@ -1,5 +1,5 @@
 #pragma once
-// Azimuth conventions of DESIGN §2: degrees, counter-clockwise positive, wrapped to (-180, 180].
+// Azimuth conventions of docs/design.md §2.2: degrees, counter-clockwise positive, wrapped to (-180, 180].
 #include <span>
 
 namespace masa {

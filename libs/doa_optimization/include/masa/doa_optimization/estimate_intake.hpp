@@ -1,5 +1,5 @@
 #pragma once
-// Which θ_est of a soundloc message the optimizer takes (spec §4.6; the paper says nothing
+// Which θ_est of a soundloc message the optimizer takes (docs/design.md §12.2; the paper says nothing
 // about it, so this follows the reference code, with circular distances).
 #include <optional>
 #include <span>

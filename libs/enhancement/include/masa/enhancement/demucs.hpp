@@ -1,7 +1,7 @@
 #pragma once
 // Causal (and non-causal) Demucs speech enhancement after facebookresearch/denoiser, and MASA's
 // DemucsMix (two encoders, one LSTM over the concatenated bottlenecks, speech and noise decoders).
-// See specs/models.md §1–2. Weights are immutable (DemucsWeights / DemucsMixWeights, shareable);
+// See docs/models.md §4 and §5. Weights are immutable (DemucsWeights / DemucsMixWeights, shareable);
 // a Demucs / DemucsMix object holds one stream's buffers, sized by configure() for a maximum
 // block length; process() then runs the offline forward pass on one block without allocating.
 #include <cstdint>
@@ -37,7 +37,7 @@ struct DemucsConfig {
   void validate() const;
   std::vector<int> channels() const;  // h_i, i = 0..depth−1 (allocates: not for process())
   int bottleneck() const { return channels().back(); }  // D
-  // Smallest length ≥ length that the strided convs consume exactly (specs/models.md §1.4).
+  // Smallest length ≥ length that the strided convs consume exactly (docs/models.md §4.4).
   int valid_length(int length) const;
   int total_stride() const;  // S^L / R
 

@@ -2,7 +2,7 @@
 // The energy gate: analyse a block only when its band energy stands out from the noise.
 //
 // How it behaves (it replaces the reference's 10-frame running mean, whose quirks are listed in
-// the spec, B7):
+// docs/decisions.md B7):
 //  * The input is the band power of the block (masked 1–4 kHz, all channels), in dB.
 //  * A noise floor follows that power: it drops to any block quieter than the floor at once,
 //    and otherwise rises by at most `floor_rise_db_per_s`. So it settles on the quiet blocks

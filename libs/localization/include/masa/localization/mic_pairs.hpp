@@ -2,7 +2,7 @@
 // Microphone pairs from an array's geometry, and a pair's delay turned into the two azimuths
 // that produce it (the front/back ambiguity about the pair's baseline).
 //
-// Far field, elevation 0 (DESIGN §2): the delay of mic a behind mic b is
+// Far field, elevation 0 (docs/design.md §2.2): the delay of mic a behind mic b is
 //   tau_ab = t_a - t_b = d * cos(theta - psi) / c,
 // where psi is the azimuth of the vector from a to b in the xy plane and d its length. So a
 // pair measures cos(theta - psi), and theta = psi ± acos(...): two candidates, derived from the

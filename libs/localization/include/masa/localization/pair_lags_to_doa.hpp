@@ -21,7 +21,7 @@
 // wave from a point u(theta)/rho of the array frame) to all delays, with a Gaussian prior on
 // rho (prior_range_m, prior_rho_sigma) that keeps it sane when the delays say little about
 // range. The azimuth then is the one seen from the array origin, as the truth of every scene
-// and DESIGN §2 define it.
+// and docs/design.md §2.2 define it.
 #include <span>
 #include <vector>
 

@@ -1,5 +1,5 @@
 #pragma once
-// soundloc's whole per-block pipeline (spec §1 with decisions D2, D3):
+// soundloc's whole per-block pipeline (docs/design.md §9 with docs/decisions.md D2, D3):
 //   block → finite check → spectra (masked, 1–4 kHz) → energy gate → GCC-PHAT per pair →
 //   peak test → coherence test → history / k-means / Kalman tracks.
 // configure() validates and allocates; process() allocates nothing, locks nothing.

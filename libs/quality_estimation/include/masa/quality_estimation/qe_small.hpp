@@ -1,5 +1,5 @@
 #pragma once
-// QE-S, the small non-intrusive quality estimator (specs/models.md §5.6, docs/quality_estimation.md):
+// QE-S, the small non-intrusive quality estimator (docs/quality_estimation.md §1):
 // 16 kHz speech window → level normalisation → log-mel (64 bands) → Conv1d(64→96, k5) → Conv1d(96→96,
 // k5, stride 2) → bidirectional GRU (2×64) → one attention pooling per metric → one MLP head per
 // metric → STOI and SI-SDR. Weights (QeSmallWeights, immutable, shareable) are separate from one

@@ -3,7 +3,7 @@
 // reverberant image at the reference mic of every source, and the truth (geometry, RT60
 // asked and measured, azimuth over time, activity).
 //
-// Geometry. The array (DESIGN §2 frame) sits at `array_position` in room coordinates, turned
+// Geometry. The array (docs/design.md §2.1 frame) sits at `array_position` in room coordinates, turned
 // by `array_yaw_deg` about the vertical. A source is placed in the array frame: azimuth θ
 // (degrees, counter-clockwise, seen from the array origin = mic0), horizontal distance r from
 // the origin and height h above it: p = (r cos θ, r sin θ, h). Distances, delays and the 1/r

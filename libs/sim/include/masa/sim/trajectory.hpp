@@ -9,7 +9,7 @@ namespace masa::sim {
 
 struct AzimuthKnot {
   double t = 0.0;    // seconds
-  double deg = 0.0;  // azimuth (DESIGN §2)
+  double deg = 0.0;  // azimuth (docs/design.md §2.2)
 };
 
 double azimuth_at(const std::vector<AzimuthKnot>& knots, double t);

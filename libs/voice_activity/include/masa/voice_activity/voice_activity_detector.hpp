@@ -7,8 +7,8 @@
 // forgets the adapted noise model; process() takes exactly frame_samples() samples, allocates
 // nothing and returns true when the frame holds voice.
 //
-// The detector tells speech from silence well, not speech from loud noise (specs §2: white noise
-// at -15 dBFS is "voice" at every likelihood).
+// The detector tells speech from silence well, not speech from loud noise
+// (docs/quality_estimation.md §5: white noise at -15 dBFS is "voice" at every likelihood).
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -18,7 +18,7 @@ namespace masa::vad {
 
 // WebRTC's likelihood setting: how likely the caller expects voice to be. high calls the most
 // frames voice, very_low the fewest; likelihood L decides frame for frame as the C VAD in mode
-// 3 - L (specs §2).
+// 3 - L (docs/quality_estimation.md §5).
 enum class Likelihood { very_low, low, moderate, high };
 
 // "very_low", "low", "moderate", "high"; throws std::invalid_argument naming the choices.

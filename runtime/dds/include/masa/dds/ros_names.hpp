@@ -1,5 +1,5 @@
 #pragma once
-// ROS 2's mapping onto DDS names (DESIGN §4): ROS topic /x is DDS topic rt/x; type pkg/msg/T
+// ROS 2's mapping onto DDS names (docs/design.md §4.1): ROS topic /x is DDS topic rt/x; type pkg/msg/T
 // is DDS type pkg::msg::dds_::T_; ROS_DOMAIN_ID picks the domain.
 #include <string>
 

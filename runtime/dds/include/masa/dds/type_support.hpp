@@ -1,5 +1,5 @@
 #pragma once
-// The DDS mapping of every message type, keyed by ROS type name (DESIGN §4). Each entry knows
+// The DDS mapping of every message type, keyed by ROS type name (docs/design.md §4.1). Each entry knows
 // the idlc topic descriptor and how to turn a C++ message into the C sample that Cyclone
 // serializes (plain CDR, XCDR1, field order of the .msg files) and back, with the checks that
 // drop malformed samples.
@@ -30,8 +30,8 @@ struct TypeSupport {
 const TypeSupport* find_type_support(const std::string& ros_type);
 const std::vector<const TypeSupport*>& all_type_supports();
 
-// A copy of `d` without XTypes type information: what a ROS 2 middleware registers (DESIGN §4
-// fact 2). Peers then match on the type name alone.
+// A copy of `d` without XTypes type information: what a ROS 2 middleware registers
+// (docs/design.md §4.2 fact 2). Peers then match on the type name alone.
 dds_topic_descriptor_t without_type_information(const dds_topic_descriptor_t& d);
 
 }  // namespace masa::dds

@@ -1,5 +1,5 @@
 #pragma once
-// The jitter buffer of the DDS→JACK bridge (decision D5): messages arrive in bursts, JACK takes
+// The jitter buffer of the DDS→JACK bridge (docs/decisions.md D5): messages arrive in bursts, JACK takes
 // a fixed block every period. Output starts once the buffer holds `target` samples (the
 // start-up fill target), and starts again the same way after an underrun; a push beyond the
 // capacity drops the oldest samples (an overrun). The counters say what was lost.

@@ -1,5 +1,5 @@
 #pragma once
-// The live executor (DESIGN §3): the agents of a graph, each on its own worker thread, driven by
+// The live executor (docs/design.md §3.3): the agents of a graph, each on its own worker thread, driven by
 // the JACK period clock. The JACK process callback only copies: mic samples into one lock-free
 // ring per agent, and agent audio out of one ring per exported output. Workers deliver the
 // messages due, fire timers and call process() once per period, exactly as the offline
