@@ -56,7 +56,7 @@ std::string load_average() {
 
 std::string remedy(const masa::cli::MissingModelFile& m) {
   const std::string p = m.path.string();
-  if (m.type == "demucs" || m.type == "demucsmix")
+  if (m.type == "demucs" || m.type == "demucsmix" || m.type == "lstmmask" || m.type == "lstmmaskmix")
     return "train it with `masa-train " + m.type + " --out DIR --export " + p + "` (docs/training.md)";
   if (m.type == "onlinesqa") return "train it with `masa-train qe --out DIR --export " + p + "` (docs/training.md)";
   if (m.type == "freqselect") return "make it with `masa train-urban` (docs/results/freqselect.md)";

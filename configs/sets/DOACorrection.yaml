@@ -11,8 +11,7 @@ agents:
     params: {eta: 0.3, wait_for_qual: 1.5, merge_doas: true, quality_type: stoi, opt_correction: true}
   - name: beamformphase
     params: {min_phase: 20.0, mag_mult: 0.1, mag_threshold: 0.0001, initial_doa: 15.0}
-  - name: demucs
-    params: {input_length: 0.512}
+  - name: lstmmask
   - name: onlinesqa
     params: {hop: 1.5, window: 3.0, stoi_alpha: 0.65, min_speech_share: 0.75}
 audio:

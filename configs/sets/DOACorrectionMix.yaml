@@ -1,7 +1,7 @@
 # DOACorrection with the mix variants: the beamformer also estimates the interference and
-# demucsmix enhances from both. As shipped by the reference, without freqselect.
+# lstmmaskmix enhances from both (demucsmix in the reference; docs/results/models.md says why not here). As shipped by the reference, without freqselect.
 name: DOACorrectionMix
-description: DOACorrection with phasemix + demucsmix
+description: DOACorrection with phasemix + lstmmaskmix
 array: aira3
 agents:
   - name: soundloc
@@ -10,8 +10,7 @@ agents:
     params: {eta: 0.3, wait_for_qual: 1.5, merge_doas: true, quality_type: stoi, opt_correction: true}
   - name: beamformphasemix
     params: {min_phase: 20.0, mag_mult: 0.1, mag_threshold: 0.0001, initial_doa: 15.0}
-  - name: demucsmix
-    params: {input_length: 0.512}
+  - name: lstmmaskmix
   - name: onlinesqa
     params: {hop: 1.5, window: 3.0, stoi_alpha: 0.65, min_speech_share: 0.75}
 audio:

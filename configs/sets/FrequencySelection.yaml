@@ -12,8 +12,7 @@ agents:
     params: {wait_for_qual: 1.5}
   - name: beamformphase
     params: {min_phase: 20.0, mag_mult: 0.1, mag_threshold: 0.0001, initial_doa: 15.0}
-  - name: demucs
-    params: {input_length: 0.512}
+  - name: lstmmask
 audio:
   - {from: input, to: soundloc.mics}
   - {from: "input[0]", to: freqselect.mic}

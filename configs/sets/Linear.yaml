@@ -1,5 +1,5 @@
 # The paper's Linear set: soundloc → dummy optimizer (most confident DOA every 1.5 s) →
-# phase beamformer → demucs. Reference values: docs/design.md §12.1.
+# phase beamformer → enhancer (lstmmask: docs/results/models.md says why not demucs). Reference values: docs/design.md §12.1.
 name: Linear
 description: localize, steer, enhance — no feedback
 array: aira3
@@ -10,8 +10,7 @@ agents:
     params: {wait_for_qual: 1.5}
   - name: beamformphase
     params: {min_phase: 20.0, mag_mult: 0.1, mag_threshold: 0.0001, initial_doa: 15.0}
-  - name: demucs
-    params: {input_length: 0.512}
+  - name: lstmmask
 audio:
   - {from: input, to: soundloc.mics}
   - {from: input, to: beamformphase.mics}

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "masa/enhancement/demucs.hpp"
+#include "masa/enhancement/lstm_mask.hpp"
 #include "masa/nn/safetensors.hpp"
 #include "masa/quality_estimation/qe_small.hpp"
 
@@ -11,7 +12,8 @@ namespace masa::test {
 
 DemoModels write_random_demo_models(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
-  DemoModels m{dir / "demucs.safetensors", dir / "demucsmix.safetensors", dir / "qe.safetensors"};
+  DemoModels m{dir / "demucs.safetensors", dir / "demucsmix.safetensors", dir / "qe.safetensors",
+               dir / "lstmmask.safetensors", dir / "lstmmaskmix.safetensors"};
   enhancement::DemucsConfig c;
   c.hidden = 8;
   c.depth = 4;
@@ -22,6 +24,11 @@ DemoModels write_random_demo_models(const std::filesystem::path& dir) {
   meta["architecture"] = enhancement::kArchDemucsMix;
   nn::write_safetensors(m.demucsmix, enhancement::demucs_random_state(c, enhancement::kArchDemucsMix, 2), meta);
   nn::write_safetensors(m.qe, quality::qe_small_random_state(3), quality::qe_small_metadata());
+  enhancement::LstmMaskConfig mc;
+  mc.hidden = 16;
+  nn::write_safetensors(m.lstmmask, enhancement::lstm_mask_random_state(mc, 4), mc.to_metadata());
+  mc.inputs = 2;
+  nn::write_safetensors(m.lstmmaskmix, enhancement::lstm_mask_random_state(mc, 5), mc.to_metadata());
   return m;
 }
 
@@ -33,7 +40,7 @@ std::string read_text(const std::filesystem::path& p) {
 }
 
 std::vector<std::string> model_overrides(const DemoModels& m) {
-  return {"--set", "demucs.model=" + m.demucs.string(), "--set", "demucsmix.model=" + m.demucsmix.string(),
+  return {"--set", "lstmmask.model=" + m.lstmmask.string(), "--set", "lstmmaskmix.model=" + m.lstmmaskmix.string(),
           "--set", "onlinesqa.model=" + m.qe.string()};
 }
 

@@ -105,7 +105,7 @@ TEST(DoaProtocol, ShortProtocolScoresEveryRunAndWorkersMatchTheSequentialRun) {
   auto protocol = [&](const std::string& jobs, const std::string& inject, const fs::path& json) {
     std::vector<std::string> args{"doa-protocol", "--scene", scene.string(), "--errors", "5,20", "--runs", "2",
                                   "--quality", "stoi,sdr", "-j", jobs, "--inject", inject, "--json", json.string(), "-q",
-                                  "--set-param", "demucs.model=" + models.demucs.string(),
+                                  "--set-param", "lstmmask.model=" + models.lstmmask.string(),
                                   "--set-param", "onlinesqa.model=" + models.qe.string()};
     auto res = run_masa(args);
     EXPECT_EQ(res.rc, 0) << res.err;

@@ -104,9 +104,9 @@ TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
   const auto mixture_time = fs::last_write_time(out / "scene" / "mixture.wav");
   std::vector<std::string> again{"demo", "--preset", spec_file.string(), "--out", out.string(), "--window", "last:5",
                                  "--sets", "Linear", "--markdown", "--no-figures"};
-  // The same test demucs (Linear's only model): the result must not depend on what models/ holds.
+  // The same test enhancer (Linear's only model): the result must not depend on what models/ holds.
   again.push_back("--set");
-  again.push_back("demucs.model=" + models.demucs.string());
+  again.push_back("lstmmask.model=" + models.lstmmask.string());
   const auto r2 = run_masa(again);
   ASSERT_EQ(r2.rc, 0) << r2.out << r2.err;
   EXPECT_NE(r2.err.find("masa demo [1/3] scene " + spec_file.string() + ": reusing"), std::string::npos) << r2.err;

@@ -57,11 +57,11 @@ TEST_F(DemoErrors, MissingModelNamesTheFileAndHowToMakeItAndWritesNothing) {
 TEST_F(DemoErrors, MissingModelLeavesAnEarlierDemoUntouched) {
   fs::create_directories(out / "runs" / "Linear");
   std::ofstream(out / "table.md") << "earlier table\n";
-  const std::string absent = (dir / "absent" / "demucsmix-small.safetensors").string();
-  const auto r = demo({"--set", "demucsmix.model=" + absent});
+  const std::string absent = (dir / "absent" / "lstmmaskmix-small.safetensors").string();
+  const auto r = demo({"--set", "lstmmaskmix.model=" + absent});
   EXPECT_EQ(r.rc, 1);
-  EXPECT_NE(r.err.find("set DOACorrectionMix: " + absent + " does not exist (agent demucsmix, parameter model); train it "
-                       "with `masa-train demucsmix --out DIR --export " + absent + "`"),
+  EXPECT_NE(r.err.find("set DOACorrectionMix: " + absent + " does not exist (agent lstmmaskmix, parameter model); train it "
+                       "with `masa-train lstmmaskmix --out DIR --export " + absent + "`"),
             std::string::npos)
       << r.err;
   EXPECT_EQ(masa::test::read_text(out / "table.md"), "earlier table\n");
