@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../enhanced_stream/enhanced_stream.hpp"
 #include "masa/enhancement/demucs.hpp"
 #include "masa/messages/messages.hpp"
 #include "masa/nn/safetensors.hpp"
@@ -24,8 +25,8 @@ namespace masa::agents {
 
 class DemucsAgentBase : public rt::Agent {
  public:
-  static constexpr int kRate = 16000;
-  static constexpr int64_t kClockPerSample = msg::kSampleClockRate / kRate;  // 3
+  static constexpr int kRate = EnhancedStream::kRate;
+  static constexpr int64_t kClockPerSample = EnhancedStream::kClockPerSample;
 
   explicit DemucsAgentBase(bool mix) : mix_(mix) {}
 
@@ -102,8 +103,7 @@ class DemucsAgentBase : public rt::Agent {
     enhanced_.assign(static_cast<size_t>(block_), 0.0f);
     // Output FIFO: what waits for its due time (under one block and one message) plus whatever
     // blocks one input message completes (a message holds at most kMaxAudioSamples frames).
-    out_fifo_.assign(static_cast<size_t>(2 * block_ + message_frames_ + msg::kMaxAudioSamples), 0.0f);
-    stamps_.assign(kStampRing, Stamp{});
+    out_.configure(message_frames_, static_cast<size_t>(2 * block_ + msg::kMaxAudioSamples));
     if (ctx.info) {
       ctx.info(std::string(mix_ ? "demucsmix" : "demucs") + ": " + path.string() + " (H=" + std::to_string(cfg.hidden) +
                ", depth " + std::to_string(cfg.depth) + ", resample " + std::to_string(cfg.resample) + "), blocks of " +
@@ -117,21 +117,11 @@ class DemucsAgentBase : public rt::Agent {
   int64_t latency_samples() const override { return static_cast<int64_t>(block_) * kClockPerSample; }
 
  private:
-  struct Stamp {
-    int64_t first_sample = -1;  // stream index (16 kHz) of the message's first sample
-    int64_t clock = 0;          // its header stamp on the 48 kHz sample clock
-  };
-  static constexpr size_t kStampRing = 4096;
-
   void reset() {
     filled_ = 0;
-    received_ = 0;
-    published_ = 0;
-    out_count_ = 0;
     blocks_done_ = 0;
     running_var_ = 0.0;
-    stamp_head_ = 0;
-    for (auto& s : stamps_) s = Stamp{};
+    out_.reset();
   }
 
   void on_audio(const msg::JackAudio& m) {
@@ -143,8 +133,7 @@ class DemucsAgentBase : public rt::Agent {
     }
     const size_t frames = values / ch;
     if (frames == 0) return;
-    stamps_[stamp_head_ % kStampRing] = Stamp{received_, msg::time_to_sample_clock(m.header.stamp)};
-    ++stamp_head_;
+    out_.note_input(m.header.stamp, frames);
     const float* d = m.data.data();
     bool bad = false;
     for (size_t i = 0; i < frames; ++i) {
@@ -158,11 +147,11 @@ class DemucsAgentBase : public rt::Agent {
       in_target_[static_cast<size_t>(filled_)] = t;
       in_interf_[static_cast<size_t>(filled_)] = q;
       ++filled_;
-      ++received_;
       if (filled_ == block_) enhance_block();
     }
     if (bad) bad_input_->raise();
-    publish_ready();
+    // Output sample j is due once input sample j + block has arrived (one block of delay).
+    out_.publish_ready(*pub_, out_.received() - block_);
   }
 
   // The reference's outer normalisation: a running mean over blocks of the block power
@@ -182,41 +171,14 @@ class DemucsAgentBase : public rt::Agent {
     } else {
       model_runner_.process(in_target_, enhanced_);
     }
-    float* dst = out_fifo_.data() + out_count_;
     const auto dry = static_cast<float>(dry_);
     for (int i = 0; i < block_; ++i) {
       const auto k = static_cast<size_t>(i);
-      dst[i] = (dry * in_target_[k] + (1.0f - dry) * enhanced_[k]) * scale;
+      enhanced_[k] = (dry * in_target_[k] + (1.0f - dry) * enhanced_[k]) * scale;
     }
-    out_count_ += block_;
+    out_.push(enhanced_);
     filled_ = 0;
     blocks_->add();
-  }
-
-  // Output sample j is due once input sample j + block has arrived (one block of delay).
-  void publish_ready() {
-    const size_t mf = static_cast<size_t>(message_frames_);
-    while (static_cast<size_t>(out_count_) >= mf && published_ + static_cast<int64_t>(mf) + block_ <= received_) {
-      message_.data.assign(std::span<const float>(out_fifo_.data(), mf));
-      message_.size = static_cast<uint16_t>(mf);
-      message_.header.stamp = msg::sample_clock_to_time(clock_of(published_));
-      pub_->publish(message_);
-      published_ += static_cast<int64_t>(mf);
-      out_count_ -= static_cast<int>(mf);
-      std::copy(out_fifo_.begin() + static_cast<std::ptrdiff_t>(mf),
-                out_fifo_.begin() + static_cast<std::ptrdiff_t>(mf) + out_count_, out_fifo_.begin());
-    }
-  }
-
-  // Sample clock of stream sample p, from the stamp of the input message that carried it.
-  int64_t clock_of(int64_t p) const {
-    const size_t n = std::min(stamp_head_, kStampRing);
-    for (size_t k = 1; k <= n; ++k) {
-      const Stamp& s = stamps_[(stamp_head_ - k) % kStampRing];
-      if (s.first_sample <= p) return s.clock + (p - s.first_sample) * kClockPerSample;
-    }
-    const Stamp& oldest = stamps_[(stamp_head_ - n) % kStampRing];
-    return oldest.clock + (p - oldest.first_sample) * kClockPerSample;
   }
 
   static constexpr double kFloor = 1e-3;
@@ -237,13 +199,11 @@ class DemucsAgentBase : public rt::Agent {
   enhancement::DemucsMix mix_model_;
 
   int block_ = 8192;
-  std::vector<float> in_target_, in_interf_, enhanced_, out_fifo_;
-  int filled_ = 0, out_count_ = 0;
-  int64_t received_ = 0, published_ = 0, blocks_done_ = 0;
+  std::vector<float> in_target_, in_interf_, enhanced_;
+  int filled_ = 0;
+  int64_t blocks_done_ = 0;
   double running_var_ = 0.0;
-  std::vector<Stamp> stamps_;
-  size_t stamp_head_ = 0;
-  msg::JackAudio message_;
+  EnhancedStream out_;
 
  protected:
   void set_default_model(std::string m) { model_ = std::move(m); }

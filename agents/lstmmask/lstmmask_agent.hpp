@@ -9,11 +9,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "../enhanced_stream/enhanced_stream.hpp"
 #include "masa/enhancement/lstm_mask.hpp"
 #include "masa/messages/messages.hpp"
 #include "masa/nn/safetensors.hpp"
@@ -23,8 +25,8 @@ namespace masa::agents {
 
 class LstmMaskAgentBase : public rt::Agent {
  public:
-  static constexpr int kRate = 16000;
-  static constexpr int64_t kClockPerSample = msg::kSampleClockRate / kRate;  // 3
+  static constexpr int kRate = EnhancedStream::kRate;
+  static constexpr int64_t kClockPerSample = EnhancedStream::kClockPerSample;
 
   explicit LstmMaskAgentBase(bool mix) : mix_(mix) {
     model_ = mix ? "models/lstmmaskmix-small.safetensors" : "models/lstmmask-small.safetensors";
@@ -80,8 +82,7 @@ class LstmMaskAgentBase : public rt::Agent {
     in_target_.assign(msg::kMaxAudioSamples, 0.0f);
     in_interf_.assign(msg::kMaxAudioSamples, 0.0f);
     enhanced_.assign(msg::kMaxAudioSamples, 0.0f);
-    out_fifo_.assign(static_cast<size_t>(message_frames_ + msg::kMaxAudioSamples), 0.0f);
-    stamps_.assign(kStampRing, Stamp{});
+    out_.configure(message_frames_, msg::kMaxAudioSamples);
     if (ctx.info) {
       ctx.info(std::string(name) + ": " + path.string() + " (n_fft " + std::to_string(weights_->config.n_fft) +
                ", hidden " + std::to_string(weights_->config.hidden) + " × " + std::to_string(weights_->config.layers) +
@@ -95,20 +96,9 @@ class LstmMaskAgentBase : public rt::Agent {
   int64_t latency_samples() const override { return static_cast<int64_t>(latency_) * kClockPerSample; }
 
  private:
-  struct Stamp {
-    int64_t first_sample = -1;  // stream index (16 kHz) of the message's first sample
-    int64_t clock = 0;          // its header stamp on the 48 kHz sample clock
-  };
-  static constexpr size_t kStampRing = 4096;
-
   void reset() {
     model_runner_.reset();
-    received_ = 0;
-    produced_ = 0;
-    published_ = 0;
-    out_count_ = 0;
-    stamp_head_ = 0;
-    for (auto& s : stamps_) s = Stamp{};
+    out_.reset();
   }
 
   void on_audio(const msg::JackAudio& m) {
@@ -119,8 +109,8 @@ class LstmMaskAgentBase : public rt::Agent {
     }
     const size_t frames = m.data.size() / ch;
     if (frames == 0) return;
-    stamps_[stamp_head_ % kStampRing] = Stamp{received_, msg::time_to_sample_clock(m.header.stamp)};
-    ++stamp_head_;
+    const int64_t before = out_.received();
+    out_.note_input(m.header.stamp, frames);
     bool bad = false;
     for (size_t i = 0; i < frames; ++i) {
       float t = m.data[i * ch];
@@ -137,39 +127,11 @@ class LstmMaskAgentBase : public rt::Agent {
     model_runner_.process(std::span<const float>(in_target_.data(), frames),
                           std::span<const float>(in_interf_.data(), mix_ ? frames : 0),
                           std::span<float>(enhanced_.data(), frames), static_cast<float>(dry_));
-    // The model's first `latency` outputs precede the stream: they are not published.
-    const int64_t skip = std::clamp<int64_t>(latency_ - received_, 0, static_cast<int64_t>(frames));
-    received_ += static_cast<int64_t>(frames);
-    const auto keep = static_cast<size_t>(static_cast<int64_t>(frames) - skip);
-    std::copy_n(enhanced_.data() + skip, keep, out_fifo_.data() + out_count_);
-    out_count_ += keep;
-    produced_ += static_cast<int64_t>(keep);
-    publish_ready();
-  }
-
-  void publish_ready() {
-    const auto mf = static_cast<size_t>(message_frames_);
-    while (out_count_ >= mf) {
-      message_.data.assign(std::span<const float>(out_fifo_.data(), mf));
-      message_.size = static_cast<uint16_t>(mf);
-      message_.header.stamp = msg::sample_clock_to_time(clock_of(published_));
-      pub_->publish(message_);
-      published_ += static_cast<int64_t>(mf);
-      out_count_ -= mf;
-      std::copy(out_fifo_.begin() + static_cast<std::ptrdiff_t>(mf),
-                out_fifo_.begin() + static_cast<std::ptrdiff_t>(mf + out_count_), out_fifo_.begin());
-    }
-  }
-
-  // Sample clock of stream sample p, from the stamp of the input message that carried it.
-  int64_t clock_of(int64_t p) const {
-    const size_t n = std::min(stamp_head_, kStampRing);
-    for (size_t k = 1; k <= n; ++k) {
-      const Stamp& s = stamps_[(stamp_head_ - k) % kStampRing];
-      if (s.first_sample <= p) return s.clock + (p - s.first_sample) * kClockPerSample;
-    }
-    const Stamp& oldest = stamps_[(stamp_head_ - n) % kStampRing];
-    return oldest.clock + (p - oldest.first_sample) * kClockPerSample;
+    // The model's first `latency` outputs precede the stream: they are not published. Every
+    // sample pushed is final, so whole messages go out as soon as they are complete.
+    const int64_t skip = std::clamp<int64_t>(latency_ - before, 0, static_cast<int64_t>(frames));
+    out_.push(std::span<const float>(enhanced_.data() + skip, frames - static_cast<size_t>(skip)));
+    out_.publish_ready(*pub_, std::numeric_limits<int64_t>::max());
   }
 
   bool mix_;
@@ -183,12 +145,8 @@ class LstmMaskAgentBase : public rt::Agent {
   std::unique_ptr<enhancement::LstmMaskWeights> weights_;
   enhancement::LstmMask model_runner_;
   int latency_ = 0;
-  std::vector<float> in_target_, in_interf_, enhanced_, out_fifo_;
-  size_t out_count_ = 0;
-  int64_t received_ = 0, produced_ = 0, published_ = 0;
-  std::vector<Stamp> stamps_;
-  size_t stamp_head_ = 0;
-  msg::JackAudio message_;
+  std::vector<float> in_target_, in_interf_, enhanced_;
+  EnhancedStream out_;
 };
 
 }  // namespace masa::agents

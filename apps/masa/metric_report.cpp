@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <string>
 
-#include "masa/dsp/resampler.hpp"
 #include "masa/metrics/bss_eval.hpp"
 #include "masa/metrics/pesq.hpp"
 #include "masa/metrics/si_sdr.hpp"
@@ -19,12 +18,7 @@ namespace {
 // The table's PESQ and the narrowband scores beside it.
 void compute_pesq(const std::vector<float>& ref_in, const std::vector<float>& deg_in, int rate, MetricValues& v) {
   std::vector<float> ref = ref_in, deg = deg_in;
-  int r = rate;
-  if (rate != 8000 && rate != 16000) {
-    ref = dsp::resample(ref_in, rate, 16000);
-    deg = dsp::resample(deg_in, rate, 16000);
-    r = 16000;
-  }
+  const int r = to_pesq_rate(ref, deg, rate);
   try {
     const auto nb = metrics::pesq(ref, deg, r, metrics::PesqMode::narrowband);
     v.pesq_nb = nb.mos_lqo;

@@ -190,16 +190,18 @@ PesqOutcome via_command(const std::string& command, const std::vector<float>& re
 
 }  // namespace
 
+int to_pesq_rate(std::vector<float>& ref, std::vector<float>& deg, int rate) {
+  if (rate == 8000 || rate == 16000) return rate;
+  ref = dsp::resample(ref, rate, 16000);
+  deg = dsp::resample(deg, rate, 16000);
+  return 16000;
+}
+
 PesqOutcome pesq_external(const std::vector<float>& ref_in, const std::vector<float>& deg_in, int rate,
                           const std::string& sel) {
   PesqOutcome none;
   std::vector<float> ref = ref_in, deg = deg_in;
-  int r = rate;
-  if (rate != 8000 && rate != 16000) {
-    ref = dsp::resample(ref_in, rate, 16000);
-    deg = dsp::resample(deg_in, rate, 16000);
-    r = 16000;
-  }
+  const int r = to_pesq_rate(ref, deg, rate);
   const std::string mode = r == 16000 ? "wb" : "nb";
   if (static_cast<double>(ref.size()) < 0.25 * r) {
     none.reason = "signals shorter than 0.25 s (PESQ needs more)";

@@ -20,6 +20,10 @@ struct PesqOutcome {
 
 // ref and deg: mono, same length, at `rate` (8000 → nb, 16000 → wb; other rates are resampled
 // to 16 kHz here).
+// PESQ's rates: 8 and 16 kHz as they are, any other rate resampled to 16 kHz (both signals);
+// returns the rate the signals are at afterwards.
+int to_pesq_rate(std::vector<float>& ref, std::vector<float>& deg, int rate);
+
 PesqOutcome pesq_external(const std::vector<float>& ref, const std::vector<float>& deg, int rate, const std::string& backend);
 
 }  // namespace masa::cli

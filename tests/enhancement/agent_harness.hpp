@@ -80,6 +80,15 @@ class Harness {
   rt::MessageInfo info;
 };
 
+// A /jackaudio message of n samples stamped with the sample clock `clock`.
+inline msg::JackAudio audio_message(const float* x, size_t n, int64_t clock) {
+  msg::JackAudio m;
+  m.data.assign(std::span<const float>(x, n));
+  m.size = static_cast<uint16_t>(n);
+  m.header.stamp = msg::sample_clock_to_time(clock);
+  return m;
+}
+
 inline std::vector<float> test_signal(size_t n, uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.0f, 0.05f);

@@ -18,13 +18,7 @@ std::string config_error(test::Harness& h) {
   return "";
 }
 
-msg::JackAudio message(const float* x, size_t n, int64_t clock) {
-  msg::JackAudio m;
-  m.data.assign(std::span<const float>(x, n));
-  m.size = static_cast<uint16_t>(n);
-  m.header.stamp = msg::sample_clock_to_time(clock);
-  return m;
-}
+msg::JackAudio message(const float* x, size_t n, int64_t clock) { return test::audio_message(x, n, clock); }
 
 // What the agent must produce: per block the running-power normalisation, one offline pass, and
 // the scale restored.

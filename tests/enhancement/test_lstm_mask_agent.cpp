@@ -23,13 +23,7 @@ std::filesystem::path write_mask_model(int inputs, const std::string& name) {
   return p;
 }
 
-msg::JackAudio message(const float* x, size_t n, int64_t clock) {
-  msg::JackAudio m;
-  m.data.assign(std::span<const float>(x, n));
-  m.size = static_cast<uint16_t>(n);
-  m.header.stamp = msg::sample_clock_to_time(clock);
-  return m;
-}
+msg::JackAudio message(const float* x, size_t n, int64_t clock) { return test::audio_message(x, n, clock); }
 
 }  // namespace
 

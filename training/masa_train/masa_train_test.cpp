@@ -101,30 +101,10 @@ void check_smoke(const std::string& arch) {
   EXPECT_GT(energy, 0.0);
 }
 
-}  // namespace
-
-TEST(MasaTrain, DemucsSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchDemucs); }
-TEST(MasaTrain, DemucsMixSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchDemucsMix); }
-TEST(MasaTrain, LstmMaskSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchLstmMask); }
-TEST(MasaTrain, LstmMaskMixSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchLstmMaskMix); }
-
-TEST(MasaTrain, ResumedLstmMaskRunEqualsAnUnbrokenOne) {
-  const auto whole = fresh("mask_whole"), parts = fresh("mask_parts");
-  auto o = smoke(enhancement::kArchLstmMask, whole, 10);
-  o.validate_every = 5;
-  train_enhancer(o, providers());
-  o.out = parts;
-  o.budget.steps = 5;
-  train_enhancer(o, providers());
-  o.budget.steps = 10;
-  o.resume = true;
-  train_enhancer(o, providers());
-  expect_same_weights(whole / "best.safetensors", parts / "best.safetensors");
-}
-
-TEST(MasaTrain, ResumedRunEqualsAnUnbrokenOne) {
-  const auto whole = fresh("whole"), parts = fresh("parts");
-  auto o = smoke(enhancement::kArchDemucs, whole, 10);
+// 10 steps at once, and 5 + 5 with a resume: the same weights, one log.
+void expect_resume_equals_unbroken(const std::string& arch) {
+  const auto whole = fresh(arch + "_whole"), parts = fresh(arch + "_parts");
+  auto o = smoke(arch, whole, 10);
   o.validate_every = 5;
   train_enhancer(o, providers());
   o.out = parts;
@@ -137,6 +117,17 @@ TEST(MasaTrain, ResumedRunEqualsAnUnbrokenOne) {
   // The second segment appended to the same log.
   EXPECT_EQ(losses(parts).size(), 10u);
 }
+
+}  // namespace
+
+TEST(MasaTrain, DemucsSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchDemucs); }
+TEST(MasaTrain, DemucsMixSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchDemucsMix); }
+TEST(MasaTrain, LstmMaskSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchLstmMask); }
+TEST(MasaTrain, LstmMaskMixSmokeTrainingLossGoesDown) { check_smoke(enhancement::kArchLstmMaskMix); }
+
+TEST(MasaTrain, ResumedLstmMaskRunEqualsAnUnbrokenOne) { expect_resume_equals_unbroken(enhancement::kArchLstmMask); }
+
+TEST(MasaTrain, ResumedRunEqualsAnUnbrokenOne) { expect_resume_equals_unbroken(enhancement::kArchDemucs); }
 
 TEST(MasaTrain, ExistingCheckpointWithoutResumeIsRefused) {
   const auto out = fresh("refuse");

@@ -78,26 +78,8 @@ std::map<std::string, std::string> DemucsConfig::to_metadata() const {
 
 DemucsConfig DemucsConfig::from_metadata(const nn::SafeTensors& st) {
   const std::string where = st.path().string() + ": metadata '";
-  auto integer = [&](const char* key) {
-    const std::string& v = st.meta(key);
-    try {
-      size_t used = 0;
-      const int r = std::stoi(v, &used);
-      if (used == v.size()) return r;
-    } catch (const std::exception&) {
-    }
-    throw nn::WeightError(where + key + "' = '" + v + "' is not an integer");
-  };
-  auto real = [&](const char* key) {
-    const std::string& v = st.meta(key);
-    try {
-      size_t used = 0;
-      const double r = std::stod(v, &used);
-      if (used == v.size()) return r;
-    } catch (const std::exception&) {
-    }
-    throw nn::WeightError(where + key + "' = '" + v + "' is not a number");
-  };
+  auto integer = [&](const char* key) { return st.meta_int(key); };
+  auto real = [&](const char* key) { return st.meta_real(key); };
   auto boolean = [&](const char* key) {
     const std::string& v = st.meta(key);
     if (v == "true" || v == "1") return true;

@@ -54,31 +54,8 @@ std::map<std::string, std::string> LstmMaskConfig::to_metadata() const {
 }
 
 LstmMaskConfig LstmMaskConfig::from_metadata(const nn::SafeTensors& st) {
-  const std::string where = st.path().string() + ": metadata '";
-  auto text = [&](const char* key) -> const std::string& {
-    if (!st.metadata().count(key)) throw nn::WeightError(where + key + "' is missing");
-    return st.meta(key);
-  };
-  auto integer = [&](const char* key) {
-    const std::string& v = text(key);
-    try {
-      size_t used = 0;
-      const long r = std::stol(v, &used);
-      if (used == v.size() && r >= -1000000 && r <= 1000000) return static_cast<int>(r);
-    } catch (const std::exception&) {
-    }
-    throw nn::WeightError(where + key + "' = '" + v + "' is not an integer in [-1e6, 1e6]");
-  };
-  auto real = [&](const char* key) {
-    const std::string& v = text(key);
-    try {
-      size_t used = 0;
-      const double r = std::stod(v, &used);
-      if (used == v.size() && std::isfinite(r)) return r;
-    } catch (const std::exception&) {
-    }
-    throw nn::WeightError(where + key + "' = '" + v + "' is not a finite number");
-  };
+  auto integer = [&](const char* key) { return st.meta_int(key); };
+  auto real = [&](const char* key) { return st.meta_real(key); };
   LstmMaskConfig c;
   c.n_fft = integer("n_fft");
   c.hidden = integer("hidden");
@@ -93,7 +70,7 @@ LstmMaskConfig LstmMaskConfig::from_metadata(const nn::SafeTensors& st) {
   } catch (const std::invalid_argument& e) {
     throw nn::WeightError(st.path().string() + ": " + e.what());
   }
-  const std::string& arch = text("architecture");
+  const std::string& arch = st.meta("architecture");
   if (arch != c.arch()) {
     throw nn::WeightError(st.path().string() + ": architecture '" + arch + "' does not match inputs = " +
                           std::to_string(c.inputs) + " (expected '" + c.arch() + "')");

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 namespace masa::nn {
@@ -120,6 +121,29 @@ const std::string& SafeTensors::meta(const std::string& key) const {
   auto it = metadata_.find(key);
   if (it == metadata_.end()) throw WeightError(path_.string() + ": metadata '" + key + "' is missing");
   return it->second;
+}
+
+int SafeTensors::meta_int(const std::string& key) const {
+  const std::string& v = meta(key);
+  try {
+    size_t used = 0;
+    const long r = std::stol(v, &used);
+    if (used == v.size() && r >= std::numeric_limits<int>::min() && r <= std::numeric_limits<int>::max())
+      return static_cast<int>(r);
+  } catch (const std::exception&) {
+  }
+  throw WeightError(path_.string() + ": metadata '" + key + "' = '" + v + "' is not an integer");
+}
+
+double SafeTensors::meta_real(const std::string& key) const {
+  const std::string& v = meta(key);
+  try {
+    size_t used = 0;
+    const double r = std::stod(v, &used);
+    if (used == v.size() && std::isfinite(r)) return r;
+  } catch (const std::exception&) {
+  }
+  throw WeightError(path_.string() + ": metadata '" + key + "' = '" + v + "' is not a number");
 }
 
 void write_safetensors(const std::filesystem::path& path, const std::map<std::string, Tensor>& tensors,

@@ -40,6 +40,10 @@ class SafeTensors {
   const std::map<std::string, std::string>& metadata() const { return metadata_; }
   // Metadata value or throws WeightError naming the key.
   const std::string& meta(const std::string& key) const;
+  // The metadata value parsed whole as an int / a finite number; WeightError ("PATH: metadata
+  // 'KEY' = 'VALUE' is not an integer") otherwise, so no absurd value reaches a cast.
+  int meta_int(const std::string& key) const;
+  double meta_real(const std::string& key) const;
   const std::filesystem::path& path() const { return path_; }
 
   std::map<std::string, Tensor>& mutable_tensors() { return tensors_; }

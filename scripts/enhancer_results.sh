@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Regenerates the enhancers' evaluation figures of docs/results/models.md: every shipped enhancer
+# on the 24 held-out ru scenes (the engine, as the agents run it), the oracle-gain ceilings, and
+# the dry sweep of the lstmmask models. Writes models/*.evaluation.json and runs/enhancer-results/.
+#   scripts/enhancer_results.sh [BUILD_DIR]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build="${1:-build}"
+T="$build/training/masa_train/masa-train"
+out=runs/enhancer-results
+mkdir -p "$out"
+for m in lstmmask-small lstmmaskmix-small demucs-small demucsmix-small; do
+  "$T" eval-enhancer --model "models/$m.safetensors" --scenes 24 --json "models/$m.evaluation.json"
+done
+for g in 1 10; do
+  "$T" eval-enhancer --model models/lstmmask-small.safetensors --oracle-gain "$g" --scenes 24 --json "$out/oracle-gain-$g.json"
+done
+for m in lstmmask-small lstmmaskmix-small; do
+  for d in 0.1 0.2 0.3 0.5; do
+    "$T" eval-enhancer --model "models/$m.safetensors" --scenes 24 --dry "$d" --json "$out/$m-dry-$d.json"
+  done
+done
+echo "results in models/*.evaluation.json and $out/"
