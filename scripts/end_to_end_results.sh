@@ -35,7 +35,7 @@ Reproduce: `scripts/end_to_end_results.sh` (this file), or one scene with
 
 HEAD
   if [ -n "${MASA_E2E_NOTE:-}" ]; then printf '%s\n\n' "$MASA_E2E_NOTE"; fi
-  printf 'Models: %s\n\n' "$(cd "$root" && for f in models/demucs-small.safetensors models/demucsmix-small.safetensors models/qe-small.safetensors; do
+  printf 'Models: %s\n\n' "$(cd "$root" && for f in models/lstmmask-small.safetensors models/lstmmaskmix-small.safetensors models/qe-small.safetensors; do
     if [ -f "$f" ]; then printf '`%s` (sha256 %s) ' "$f" "$(sha256sum "$f" | cut -c1-12)"; else printf '`%s` (missing) ' "$f"; fi
   done)"
   printf 'Overrides: `%s`. Build: `%s`, commit %s. Machine: %s, %s cores.\n\n' "${*:-none}" "$("$masa" --version)" \

@@ -23,7 +23,7 @@ def main() -> None:
             losses.append(j["loss"])
         elif "validation" in j:
             v = j["validation"]
-            train = sum(losses) / len(losses) if losses else float("nan")
+            train = sum(losses) / len(losses) if losses else None
             losses = []
             rows.append((j["step"], j["wall_s"] / 60, j.get("audio_s", 0) / 3600, train, v["loss"],
                          v.get("si_sdr_in_db", float("nan")), v.get("si_sdr_out_db", float("nan"))))
@@ -36,7 +36,8 @@ def main() -> None:
         if i % a.every and r is not rows[-1] and r is not best:
             continue
         mark = " **(best)**" if r is best else ""
-        print(f"| {r[0]} | {r[1]:.1f} | {r[2]:.2f} | {r[3]:.4f} | {r[4]:.4f}{mark} | {r[5]:.2f} → {r[6]:.2f} |")
+        train = "—" if r[3] is None else f"{r[3]:.4f}"
+        print(f"| {r[0]} | {r[1]:.1f} | {r[2]:.2f} | {train} | {r[4]:.4f}{mark} | {r[5]:.2f} → {r[6]:.2f} |")
 
 
 if __name__ == "__main__":

@@ -136,7 +136,9 @@ class LstmMaskAgentBase : public rt::Agent {
 
   bool mix_;
   std::string model_;
-  double dry_ = 0.0;
+  // Measured on the 24 held-out scenes (docs/results/models.md): at 0.2 neither shipped model
+  // lowers the mean STOI of any scene kind; at 0 the mono one does with a speech interferer.
+  double dry_ = 0.2;
   int message_frames_ = 1024;
   rt::Publisher<msg::JackAudio>* pub_ = nullptr;
   rt::Warning* bad_input_ = nullptr;
