@@ -32,6 +32,7 @@ TEST(LstmMaskAgent, PublishesTheStreamAlignedWithItsInputStamps) {
   test::Harness h("lstmmask", 64);
   h.set("model", path.string());
   h.set("message_frames", "1000");
+  h.set("dry", "0");  // the engine's output as it is (the default mixes 0.2 of the input back in)
   h.configure();
   EXPECT_EQ(h.agent->latency_samples(), 255 * 3);
   const int n_msgs = 12;
