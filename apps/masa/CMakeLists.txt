@@ -30,4 +30,6 @@ target_link_libraries(masa PRIVATE masa_cli masa_agents)
 # web assets are compiled into the program.
 include(GNUInstallDirs)
 install(TARGETS masa RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/configs" "${PROJECT_SOURCE_DIR}/models" DESTINATION share/masa)
+# (models/checkpoints/ holds training state to resume from: not needed to run.)
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/configs" "${PROJECT_SOURCE_DIR}/models" DESTINATION share/masa
+        PATTERN "checkpoints" EXCLUDE)
