@@ -30,13 +30,16 @@ split_hit() {  # split_hit FILE:LINE:TEXT → where=FILE:LINE, text=TEXT
 }
 
 # --- 1. citations of documents outside the repository -----------------------------------------
+# The patterns are assembled from pieces so that this file does not itself contain the
+# citations it looks for.
+up='\.\.'; folder='sha''red'; design='DES''IGN'; style='STY''LE'; specs='spe''cs'
 outside=(
-  -e '\.\./shared'                                  # the shared folder beside the repository
-  -e '\bshared/(DESIGN|STYLE|specs|paper)'          # ... under any path
-  -e '\bDESIGN( ?§|\.md|:|'"'"'s )'                 # "DESIGN §2", DESIGN.md, "DESIGN:"
-  -e '\bspecs/[A-Za-z0-9_.-]+\.md'                   # specs/NAME.md
-  -e '\bSTYLE\.md'
-  -e '\b[Ss]pecs? ?(§|B[0-9]|pitfall)'               # "spec §4.6", "spec B10", "spec pitfall 5"
+  -e "${up}/${folder}"                                  # the folder beside the repository
+  -e "\\b${folder}/(${design}|${style}|${specs}|paper)"   # ... under any path
+  -e "\\b${design}( ?§|\\.md|:|'s )"                    # the design notes, by section or name
+  -e "\\b${specs}/[A-Za-z0-9_.-]+\\.md"                  # a spec file by name
+  -e "\\b${style}\\.md"
+  -e '\b[Ss]pecs? ?(§|B[0-9]|pitfall)'                 # informal spec citations
 )
 while IFS= read -r hit; do
   [ -n "$hit" ] || continue

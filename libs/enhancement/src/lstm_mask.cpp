@@ -132,6 +132,7 @@ void LstmMask::configure(const LstmMaskWeights& w, int max_chunk) {
   const auto& c = w.config;
   const auto n = static_cast<size_t>(c.n_fft), bins = static_cast<size_t>(c.bins());
   fft_ = std::make_unique<dsp::RealFft>(n);
+  decay_ = c.mean_decay();
   // Periodic sqrt-Hann: its square sums to one at half overlap, so analysis and synthesis
   // windows together reconstruct the input exactly.
   window_.resize(n);
@@ -209,8 +210,7 @@ void LstmMask::run_frame(float dry) {
     mean_ = frame_mean;
     started_ = true;
   } else {
-    const double a = c.mean_decay();
-    mean_ = a * mean_ + (1.0 - a) * frame_mean;
+    mean_ = decay_ * mean_ + (1.0 - decay_) * frame_mean;
   }
   if (c.inputs == 2) {
     for (int k = 0; k < n; ++k) t[k] = frame_i_[static_cast<size_t>(k)] * window_[static_cast<size_t>(k)];

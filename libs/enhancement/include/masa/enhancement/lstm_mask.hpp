@@ -106,6 +106,7 @@ class LstmMask {
   int ready_count_ = 0;   // output samples waiting in ready_
   int ready_pos_ = 0;
   double mean_ = 0.0;
+  double decay_ = 0.0;  // config().mean_decay(), computed once in configure()
   bool started_ = false;
   int64_t frames_ = 0;
 };
