@@ -1,11 +1,13 @@
-// Engine compute per second of 16 kHz audio (counter s_per_s), one thread, MASA-style offline
-// blocks of 0.512 s (8192 samples), random weights of the real sizes.
+// Engine compute per second of 16 kHz audio (counter s_per_s), one thread, random weights of the
+// real sizes: MASA-style offline blocks of 0.512 s (8192 samples), and the streams (DemucsStream,
+// as the agents run by default) in chunks of the benchmark's argument.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <random>
 
 #include "masa/enhancement/demucs.hpp"
+#include "masa/enhancement/demucs_stream.hpp"
 
 using namespace masa;
 using enhancement::DemucsConfig;
@@ -37,8 +39,8 @@ std::vector<float> signal(int n) {
   return x;
 }
 
-void seconds_per_second(benchmark::State& state) {
-  state.counters["s_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kBlock / 16000.0,
+void seconds_per_second(benchmark::State& state, int samples = kBlock) {
+  state.counters["s_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * samples / 16000.0,
                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
@@ -71,6 +73,39 @@ void demucsmix(benchmark::State& state, const DemucsConfig& c) {
   seconds_per_second(state);
   state.SetLabel(nn::kernel_name());
 }
+
+// The state runs on across iterations: every iteration is the next chunk of one long stream.
+void demucs_stream(benchmark::State& state, const DemucsConfig& c) {
+  const int chunk = static_cast<int>(state.range(0));
+  const auto st = file_of(c, enhancement::kArchDemucs);
+  const auto w = enhancement::DemucsWeights::load(st);
+  enhancement::DemucsStream d;
+  d.configure(w, chunk);
+  const auto x = signal(chunk);
+  std::vector<float> y(static_cast<size_t>(chunk));
+  for (auto _ : state) {
+    d.process(x, y);
+    benchmark::DoNotOptimize(y.data());
+  }
+  seconds_per_second(state, chunk);
+  state.SetLabel(nn::kernel_name());
+}
+
+void demucsmix_stream(benchmark::State& state, const DemucsConfig& c) {
+  const int chunk = static_cast<int>(state.range(0));
+  const auto st = file_of(c, enhancement::kArchDemucsMix);
+  const auto w = enhancement::DemucsMixWeights::load(st);
+  enhancement::DemucsMixStream d;
+  d.configure(w, chunk);
+  const auto x = signal(chunk), q = signal(chunk);
+  std::vector<float> y(static_cast<size_t>(chunk));
+  for (auto _ : state) {
+    d.process(x, q, y);
+    benchmark::DoNotOptimize(y.data());
+  }
+  seconds_per_second(state, chunk);
+  state.SetLabel(nn::kernel_name());
+}
 }  // namespace
 
 static void BM_Demucs_dns48(benchmark::State& s) { demucs(s, cfg(48, 5, 4)); }
@@ -87,3 +122,10 @@ BENCHMARK(BM_Demucs_H24_L4_R1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_Demucs_H16_L5_R4)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_DemucsMix_H16_L4_R1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_DemucsMix_H24_L4_R1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+static void BM_DemucsStream_H16_L4_R1(benchmark::State& s) { demucs_stream(s, cfg(16, 4, 1)); }
+static void BM_DemucsStream_dns48(benchmark::State& s) { demucs_stream(s, cfg(48, 5, 4)); }
+static void BM_DemucsMixStream_H16_L4_R1(benchmark::State& s) { demucsmix_stream(s, cfg(16, 4, 1)); }
+BENCHMARK(BM_DemucsStream_H16_L4_R1)->Arg(1024)->Arg(8192)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_DemucsStream_dns48)->Arg(8192)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DemucsMixStream_H16_L4_R1)->Arg(1024)->Arg(8192)->Unit(benchmark::kMillisecond)->MinTime(1.0);

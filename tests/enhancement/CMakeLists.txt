@@ -1,5 +1,5 @@
 masa_test(enhancement_tests
-  SOURCES test_demucs.cpp test_convert.cpp test_lstm_mask.cpp
+  SOURCES test_demucs.cpp test_demucs_stream.cpp test_convert.cpp test_lstm_mask.cpp
   DEPS masa::enhancement
   LABELS unit)
 

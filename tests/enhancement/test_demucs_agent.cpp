@@ -4,8 +4,10 @@
 #include <cmath>
 
 #include "agent_harness.hpp"
+#include "masa/enhancement/demucs_stream.hpp"
 
 using namespace masa;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 namespace {
@@ -92,6 +94,7 @@ TEST(DemucsAgent, EnhancesBlocksDelayedByOneBlockWithInputStamps) {
   test::Harness h("demucs", 64);
   h.set("model", path.string());
   h.set("input_length", "0.256");  // 4096 samples
+  h.set("streaming", "false");
   h.configure();
   EXPECT_EQ(h.agent->latency_samples(), 4096 * 3);
   const int n_msgs = 20;
@@ -116,6 +119,7 @@ TEST(DemucsAgent, OddSizedMessagesStillGiveWholeOutputMessages) {
   test::Harness h("demucs", 64);
   h.set("model", test::write_model("demucs", "mono2.safetensors").string());
   h.set("input_length", "0.128");  // 2048
+  h.set("streaming", "false");
   h.configure();
   const auto x = test::test_signal(700 * 30, 2);
   for (int k = 0; k < 30; ++k) h.deliver(message(x.data() + 700 * k, 700, 3 * 700 * k));
@@ -129,6 +133,7 @@ TEST(DemucsMixAgent, EnhancesTheTargetWithTheInterference) {
   test::Harness h("demucsmix", 64);
   h.set("model", path.string());
   h.set("input_length", "0.128");
+  h.set("streaming", "false");
   h.configure();
   const int n_msgs = 8;
   const auto t = test::test_signal(1024 * n_msgs, 3), q = test::test_signal(1024 * n_msgs, 4);
@@ -162,4 +167,98 @@ TEST(DemucsAgent, NonFiniteInputIsZeroedAndWarned) {
   EXPECT_EQ(h.warning("bad_input")->count(), 1u);
   for (size_t j = 0; j < h.sink.count; ++j)
     for (float v : h.sink.got[j].data) ASSERT_TRUE(std::isfinite(v));
+}
+
+// Streaming (the default): the model's state runs on from block to block; the output equals
+// DemucsStream over the whole input, its first latency() samples (before the stream) dropped.
+TEST(DemucsAgent, StreamsTheModelAcrossBlocksWithInputStamps) {
+  const auto path = test::write_model("demucs", "stream.safetensors");
+  test::Harness h("demucs", 64);
+  h.set("model", path.string());
+  h.set("input_length", "0.256");  // 4096 samples
+  h.configure();
+  const auto st = nn::SafeTensors::load(path);
+  const auto w = enhancement::DemucsWeights::load(st);
+  enhancement::DemucsStream ref_stream;
+  ref_stream.configure(w, 4096);
+  const int D = ref_stream.latency();
+  EXPECT_EQ(h.agent->latency_samples(), (4096 + D) * 3);
+  const int n_msgs = 20;
+  const auto x = test::test_signal(1024 * n_msgs, 1);
+  const int64_t base = 480000;
+  for (int k = 0; k < n_msgs; ++k) h.deliver(message(x.data() + 1024 * k, 1024, base + 3 * 1024 * k));
+  ASSERT_EQ(h.sink.count, static_cast<size_t>((1024 * n_msgs - D) / 1024));
+  std::vector<float> ref(x.size());
+  for (size_t at = 0; at < x.size(); at += 4096)
+    ref_stream.process(std::span<const float>(x.data() + at, 4096), std::span<float>(ref.data() + at, 4096));
+  for (size_t j = 0; j < h.sink.count; ++j) {
+    const auto& m = h.sink.got[j];
+    EXPECT_EQ(msg::time_to_sample_clock(m.header.stamp), base + 3 * 1024 * static_cast<int64_t>(j));
+    for (size_t i = 0; i < 1024; ++i) ASSERT_FLOAT_EQ(m.data[i], ref[j * 1024 + i + static_cast<size_t>(D)]) << j << " " << i;
+  }
+}
+
+TEST(DemucsAgent, StreamingOutputDoesNotDependOnInputLength) {
+  const auto path = test::write_model("demucs", "stream2.safetensors");
+  const auto x = test::test_signal(1024 * 24, 6);
+  auto run = [&](const char* input_length) {
+    test::Harness h("demucs", 64);
+    h.set("model", path.string());
+    h.set("input_length", input_length);
+    h.configure();
+    for (int k = 0; k < 24; ++k) h.deliver(message(x.data() + 1024 * k, 1024, 3 * 1024 * k));
+    std::vector<float> y;
+    for (size_t j = 0; j < h.sink.count; ++j) y.insert(y.end(), h.sink.got[j].data.begin(), h.sink.got[j].data.end());
+    return y;
+  };
+  const auto a = run("0.064"), b = run("0.512");
+  ASSERT_GT(b.size(), 8192u);
+  float peak = 0, diff = 0;
+  for (size_t i = 0; i < b.size(); ++i) {
+    peak = std::max(peak, std::abs(a[i]));
+    diff = std::max(diff, std::abs(a[i] - b[i]));
+  }
+  EXPECT_LT(diff, 1e-5f * peak);
+}
+
+TEST(DemucsMixAgent, StreamsTheTargetWithTheInterference) {
+  const auto path = test::write_model("demucsmix", "mixstream.safetensors");
+  test::Harness h("demucsmix", 64);
+  h.set("model", path.string());
+  h.set("input_length", "0.128");
+  h.set("dry", "0.25");
+  h.configure();
+  const int n_msgs = 8;
+  const auto t = test::test_signal(1024 * n_msgs, 3), q = test::test_signal(1024 * n_msgs, 4);
+  std::vector<float> inter(2048);
+  for (int k = 0; k < n_msgs; ++k) {
+    for (int i = 0; i < 1024; ++i) {
+      inter[2 * i] = t[1024 * k + i];
+      inter[2 * i + 1] = q[1024 * k + i];
+    }
+    h.deliver(message(inter.data(), 2048, 3 * 1024 * k));
+  }
+  const auto st = nn::SafeTensors::load(path);
+  const auto w = enhancement::DemucsMixWeights::load(st);
+  enhancement::DemucsMixStream ref_stream;
+  ref_stream.configure(w, 2048);
+  const auto D = static_cast<size_t>(ref_stream.latency());
+  std::vector<float> ref(t.size());
+  for (size_t at = 0; at < t.size(); at += 2048)
+    ref_stream.process(std::span<const float>(t.data() + at, 2048), std::span<const float>(q.data() + at, 2048),
+                       std::span<float>(ref.data() + at, 2048), 0.25f);
+  ASSERT_EQ(h.sink.count, (t.size() - D) / 1024);
+  for (size_t j = 0; j < h.sink.count; ++j)
+    for (size_t i = 0; i < 1024; ++i) ASSERT_FLOAT_EQ(h.sink.got[j].data[i], ref[j * 1024 + i + D]);
+}
+
+TEST(DemucsAgent, StreamingRefusesANonCausalModelAndSaysHowToRunIt) {
+  auto c = test::small_config();
+  c.causal = false;
+  const auto path = test::write_model("demucs", "noncausal.safetensors", c);
+  test::Harness h("demucs", 64);
+  h.set("model", path.string());
+  EXPECT_THAT(config_error(h), AllOf(HasSubstr("causal"), HasSubstr("streaming: false")));
+  h.set("streaming", "false");
+  EXPECT_EQ(config_error(h), "");
 }

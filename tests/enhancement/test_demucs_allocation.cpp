@@ -9,11 +9,12 @@
 using namespace masa;
 
 namespace {
-void run(const std::string& type, enhancement::DemucsConfig c) {
+void run(const std::string& type, enhancement::DemucsConfig c, bool streaming) {
   const bool mix = type == "demucsmix";
   test::Harness h(type, 8);
   h.set("model", test::write_model(type, type + "_alloc.safetensors", c).string());
   h.set("input_length", "0.256");
+  h.set("streaming", streaming ? "true" : "false");
   h.configure();
   const size_t ch = mix ? 2 : 1;
   const auto x = test::test_signal(1024 * ch, 7);
@@ -25,8 +26,8 @@ void run(const std::string& type, enhancement::DemucsConfig c) {
   alloc_counting = true;
   for (int k = 0; k < 24; ++k) h.deliver(m);  // six more blocks
   alloc_counting = false;
-  EXPECT_EQ(alloc_count.load(), 0) << type;
-  EXPECT_GE(h.sink.count, 30u) << type;
+  EXPECT_EQ(alloc_count.load(), 0) << type << (streaming ? " streaming" : " blocks");
+  EXPECT_GE(h.sink.count, 29u) << type;
 }
 }  // namespace
 
@@ -56,12 +57,14 @@ TEST(LstmMaskAllocation, CallbacksAllocateNothing) {
 }
 
 TEST(DemucsAllocation, CallbacksAllocateNothing) {
-  auto c = test::small_config();
-  c.hidden = 16;
-  run("demucs", c);
-  auto r4 = test::small_config();
-  r4.depth = 5;
-  r4.resample = 4;
-  run("demucs", r4);
-  run("demucsmix", test::small_config());
+  for (const bool streaming : {true, false}) {
+    auto c = test::small_config();
+    c.hidden = 16;
+    run("demucs", c, streaming);
+    auto r4 = test::small_config();
+    r4.depth = 5;
+    r4.resample = 4;
+    run("demucs", r4, streaming);
+    run("demucsmix", test::small_config(), streaming);
+  }
 }

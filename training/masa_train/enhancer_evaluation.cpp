@@ -10,6 +10,7 @@
 
 #include "masa/dsp/real_fft.hpp"
 #include "masa/enhancement/demucs.hpp"
+#include "masa/enhancement/demucs_stream.hpp"
 #include "masa/enhancement/lstm_mask.hpp"
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/metrics/stoi.hpp"
@@ -21,15 +22,17 @@ namespace {
 
 class BlockEnhancer {
  public:
-  BlockEnhancer(const std::filesystem::path& path, int block) : block_(block) {
+  BlockEnhancer(const std::filesystem::path& path, int block, bool streaming) : block_(block), streaming_(streaming) {
     const auto st = nn::SafeTensors::load(path);
     arch_ = st.meta("architecture");
     if (arch_ == enhancement::kArchDemucsMix) {
       mix_weights_ = enhancement::DemucsMixWeights::load(st);
-      mix_.configure(mix_weights_, block);
+      if (streaming) mix_stream_.configure(mix_weights_, block);
+      else mix_.configure(mix_weights_, block);
     } else if (arch_ == enhancement::kArchDemucs) {
       weights_ = enhancement::DemucsWeights::load(st);
-      mono_.configure(weights_, block);
+      if (streaming) stream_.configure(weights_, block);
+      else mono_.configure(weights_, block);
     } else if (arch_ == enhancement::kArchLstmMask || arch_ == enhancement::kArchLstmMaskMix) {
       mask_weights_ = enhancement::LstmMaskWeights::load(st);
       mask_.configure(mask_weights_, block);
@@ -41,7 +44,7 @@ class BlockEnhancer {
   std::vector<float> run(const std::vector<float>& m, const std::vector<float>& q, float dry) {
     if (mix() && q.size() != m.size())
       throw std::invalid_argument(arch_ + " needs the interference beam of every example");
-    if (arch_.rfind("lstmmask", 0) != 0) return run_demucs(m, q, dry);
+    if (arch_.rfind("lstmmask", 0) != 0) return streaming_ ? stream_demucs(m, q, dry) : run_demucs(m, q, dry);
     // Streaming: the signal, then latency() zeros to flush it, in chunks of block samples.
     mask_.reset();
     const auto lat = static_cast<size_t>(mask_weights_.config.latency());
@@ -60,6 +63,26 @@ class BlockEnhancer {
   }
 
  private:
+  // As the agents stream: the signal, then latency() zeros to flush it, in chunks of block samples.
+  std::vector<float> stream_demucs(const std::vector<float>& m, const std::vector<float>& q, float dry) {
+    const bool two = mix();
+    if (two) mix_stream_.reset();
+    else stream_.reset();
+    const auto lat = static_cast<size_t>(two ? mix_stream_.latency() : stream_.latency());
+    std::vector<float> mp(m), qp(two ? q : std::vector<float>{});
+    mp.resize(m.size() + lat, 0.0f);
+    if (two) qp.resize(mp.size(), 0.0f);
+    std::vector<float> out(mp.size(), 0.0f);
+    for (size_t at = 0; at < mp.size(); at += static_cast<size_t>(block_)) {
+      const size_t n = std::min(static_cast<size_t>(block_), mp.size() - at);
+      std::span<float> y(out.data() + at, n);
+      if (two) mix_stream_.process({mp.data() + at, n}, {qp.data() + at, n}, y, dry);
+      else stream_.process({mp.data() + at, n}, y, dry);
+    }
+    out.erase(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(lat));
+    return out;
+  }
+
   std::vector<float> run_demucs(const std::vector<float>& m, const std::vector<float>& q, float dry) {
     std::vector<float> out(m.size(), 0.0f);
     for (size_t at = 0; at < m.size(); at += static_cast<size_t>(block_)) {
@@ -74,11 +97,14 @@ class BlockEnhancer {
   }
 
   int block_;
+  bool streaming_;
   std::string arch_;
   enhancement::DemucsWeights weights_;
   enhancement::DemucsMixWeights mix_weights_;
   enhancement::Demucs mono_;
   enhancement::DemucsMix mix_;
+  enhancement::DemucsStream stream_;
+  enhancement::DemucsMixStream mix_stream_;
   enhancement::LstmMaskWeights mask_weights_;
   enhancement::LstmMask mask_;
 };
@@ -86,8 +112,8 @@ class BlockEnhancer {
 }  // namespace
 
 std::vector<float> enhance_blocks(const std::filesystem::path& model, const std::vector<float>& target,
-                                  const std::vector<float>& interference, int block, float dry) {
-  BlockEnhancer e(model, block);
+                                  const std::vector<float>& interference, int block, float dry, bool streaming) {
+  BlockEnhancer e(model, block, streaming);
   return e.run(target, interference, dry);
 }
 
@@ -136,11 +162,12 @@ nlohmann::json evaluate_oracle_gain(const std::vector<TrainingExample>& set, dou
 
 nlohmann::json evaluate_enhancer(const EnhancerEvaluationOptions& o, const std::vector<TrainingExample>& set) {
   if (set.empty()) throw std::invalid_argument("no examples to evaluate on");
-  BlockEnhancer e(o.model, o.block);
+  BlockEnhancer e(o.model, o.block, o.streaming);
   auto r = score_examples(set, [&](const TrainingExample& ex) { return e.run(ex.target_beam, ex.interference_beam, o.dry); });
   r["model"] = o.model.string();
   r["block"] = o.block;
   r["dry"] = o.dry;
+  r["streaming"] = o.streaming;
   return r;
 }
 

@@ -17,6 +17,7 @@ struct EnhancerEvaluationOptions {
   std::filesystem::path model;  // demucs or demucsmix safetensors
   int block = 8192;             // samples per model call (the agents' input_length 0.512 s)
   float dry = 0.0f;             // output = dry·input + (1 − dry)·estimate, as the agents' parameter
+  bool streaming = true;        // Demucs models: as a stream, as the agents run them (false: independent blocks)
 };
 
 // Runs the model over every example; the examples must carry the interference beam for demucsmix.
@@ -28,9 +29,11 @@ nlohmann::json evaluate_enhancer(const EnhancerEvaluationOptions& options, const
 // Same result layout as evaluate_enhancer (model = "oracle gain ≤ max_gain").
 nlohmann::json evaluate_oracle_gain(const std::vector<TrainingExample>& set, double max_gain);
 
-// The engine's enhancement of one example, in blocks (empty interference for mono models),
-// aligned with the input.
+// The engine's enhancement of one example, in chunks of block samples (empty interference for
+// mono models), aligned with the input. streaming: Demucs models as the agents run them by
+// default (state carried across chunks); false: independent blocks, as the reference.
 std::vector<float> enhance_blocks(const std::filesystem::path& model, const std::vector<float>& target,
-                                  const std::vector<float>& interference, int block, float dry = 0.0f);
+                                  const std::vector<float>& interference, int block, float dry = 0.0f,
+                                  bool streaming = true);
 
 }  // namespace masa::training

@@ -313,6 +313,9 @@ int main(int argc, char** argv) {
   eval->add_option("--block", eval_block, "samples per model call")->capture_default_str();
   eval->add_option("--json", eval_out, "write the per-scene results here");
   eval->add_option("--dry", eval_dry, "output = dry*input + (1-dry)*estimate")->capture_default_str();
+  bool eval_blocks = false;
+  eval->add_flag("--independent-blocks", eval_blocks,
+                 "demucs models: independent --block-sample blocks, as the reference (default: a stream, as the agents)");
   double oracle_gain = 0;
   eval->add_option("--oracle-gain", oracle_gain,
                    "instead of --model's output, score the oracle STFT gain min(|clean|/|beam|, G) (the ceiling of "
@@ -392,7 +395,7 @@ int main(int argc, char** argv) {
       // Stream 4: evaluation scenes never overlap the training (1) or validation (2) streams.
       const auto set = render_examples(examples, eval_seed, 4, eval_scenes, 2, providers());
       const auto result =
-          oracle_gain > 0 ? evaluate_oracle_gain(set, oracle_gain) : evaluate_enhancer({model, eval_block, eval_dry}, set);
+          oracle_gain > 0 ? evaluate_oracle_gain(set, oracle_gain) : evaluate_enhancer({model, eval_block, eval_dry, !eval_blocks}, set);
       const auto& m = result.at("mean");
       std::printf("%s on %zu scenes (%s): SI-SDR %.2f -> %.2f dB (%+.2f), STOI %.3f -> %.3f (%+.3f)\n",
                   result.at("model").get<std::string>().c_str(),
