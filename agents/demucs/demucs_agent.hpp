@@ -39,7 +39,7 @@ class DemucsAgentBase : public rt::Agent {
     d.doc(mix_ ? "DemucsMix speech enhancement: target and interference estimates from /jackaudiostereo in, "
                  "enhanced target on /jackaudio_filtered (16 kHz)."
                : "Causal Demucs speech enhancement: /jackaudio in, enhanced speech on /jackaudio_filtered (16 kHz).");
-    d.latency_doc("streaming: one input block (input_length s) plus the model's look-ahead (592 samples for "
+    d.latency_doc("streaming: one input block (input_length s) plus the model's look-ahead (595 samples, 37 ms, for "
                   "demucs-small); streaming false: exactly one block");
     const char* in_topic = mix_ ? "/jackaudiostereo" : "/jackaudio";
     d.subscribe<msg::JackAudio>(in_topic,
