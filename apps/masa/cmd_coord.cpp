@@ -1,18 +1,24 @@
 // masa coord SET: the set's agents as processes (`masa agent NAME --in-set SET`), started in the
 // set's order, each awaited until it prints its MASA_READY line (no fixed sleeps). Then the JACK
 // inputs are connected explicitly (docs/decisions.md D1), logs are multiplexed with "[agent]" prefixes, a
-// crashed agent is restarted, `masa coord restart AGENT` restarts one by hand, and SIGINT/SIGTERM
-// stop every agent (children also get PDEATHSIG, so none outlives a killed coordinator).
+// crashed agent is restarted after a delay that doubles with each crash (and gets back the JACK
+// connections its ports had), `masa coord restart AGENT` restarts one by hand, the JACK server is
+// watched (its loss stops the set; it is started again when the server is back, or the coordinator
+// exits with --jack-lost exit), and SIGINT/SIGTERM stop every agent (children also get PDEATHSIG,
+// so none outlives a killed coordinator).
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/eventfd.h>
 #include <sys/signalfd.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <deque>
@@ -47,6 +53,7 @@ struct CoordRequest {
   double ready_timeout = 30, duration = 0;
   bool no_restart = false, no_jack = false;
   int max_restarts = 5;
+  std::string jack_lost = "wait";  // what to do when the JACK server stops: wait | exit
   bool tmux = false;        // one tmux pane per agent instead of prefixed lines
   std::string tmux_socket;  // tmux -L (empty: the default server)
 };
@@ -65,10 +72,19 @@ struct AgentProc {
   bool ready = false;
   bool restart_requested = false;
   bool gave_up = false;
+  bool restart_pending = false;  // crashed: spawn again at restart_at
+  Clock::time_point restart_at;
   std::vector<std::string> inputs, outputs;
+  // The connections of each input and output port as last seen while the agent ran: a restarted
+  // agent gets them back (whoever made them: this coordinator, `masa play --connect`, the user).
+  std::vector<std::vector<std::string>> saved_in, saved_out;
   std::string client;
   std::deque<Clock::time_point> crashes;
 };
+
+// Seconds before restarting an agent that crashed for the n-th time within 60 s: 0.5 s, doubled
+// with every further crash, at most 30 s (a crash loop must not spin).
+double restart_delay_s(size_t n) { return std::min(30.0, 0.5 * std::pow(2.0, static_cast<double>(n) - 1.0)); }
 
 void log_line(const std::string& who, const std::string& text) {
   std::printf("[%s] %s\n", who.c_str(), text.c_str());
@@ -131,8 +147,9 @@ class Coordinator {
     block_handled_signals();
     const sigset_t mask = handled_signals();
     sigfd_ = signalfd(-1, &mask, SFD_CLOEXEC | SFD_NONBLOCK);
+    wake_fd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
     open_control();
-    if (!r_.no_jack) jack_ = masa::live::open_jack_client("masa_coord");
+    if (!r_.no_jack) attach_jack(masa::live::open_jack_client("masa_coord"));
     const std::string self = fs::read_symlink("/proc/self/exe").string();
     for (const auto& inst : set_.agents) {
       AgentProc a;
@@ -158,38 +175,29 @@ class Coordinator {
       log_line("coord", "tmux: one pane per agent, logs in " + logs.string() + "; watch with: " + tmux_->attach_command());
     }
     log_line("coord", "set " + set_.name + ": starting " + std::to_string(agents_.size()) + " agents");
-    // Start in order; each must be ready before the next starts.
-    for (auto& a : agents_) {
-      spawn(a);
-      log_line("coord", "started " + a.name + " (pid " + std::to_string(a.pid) + ")");
-      const auto deadline = Clock::now() + std::chrono::duration<double>(r_.ready_timeout);
-      while (!a.ready && !stopping_) {
-        if (Clock::now() > deadline) {
-          log_line("coord", a.name + " did not report ready within " + std::to_string(static_cast<int>(r_.ready_timeout)) + " s; stopping");
-          stop_all();
-          return masa::cli::kExitBadInput;
-        }
-        if (a.pid < 0) {
-          log_line("coord", a.name + " exited before it was ready; stopping");
-          stop_all();
-          return masa::cli::kExitBadInput;
-        }
-        poll_once(100);
-      }
-      if (stopping_) break;
+    if (!start_all()) {
+      stop_all();
+      return masa::cli::kExitBadInput;
     }
-    if (!stopping_) log_line("coord", "all agents ready");
     const auto t0 = Clock::now();
     while (!stopping_) {
       poll_once(100);
+      if (jack_lost_.load() && !jack_down_) on_jack_lost();
+      if (jack_down_ && !stopping_ && !wait_for_jack()) {
+        stop_all();
+        return masa::cli::kExitBadInput;
+      }
+      if (ports_changed_.exchange(false)) save_connections();
+      restart_due();
       if (r_.duration > 0 && Clock::now() - t0 > std::chrono::duration<double>(r_.duration)) stopping_ = true;
     }
     stop_all();
-    return masa::cli::kExitOk;
+    return exit_code_;
   }
 
   ~Coordinator() {
     if (jack_ != nullptr) jack_client_close(jack_);
+    if (wake_fd_ >= 0) close(wake_fd_);
     if (control_fd_ >= 0) {
       close(control_fd_);
       unlink(control_path_.c_str());
@@ -197,9 +205,174 @@ class Coordinator {
   }
 
  private:
+  // Starts the agents in order; each must be ready before the next starts. False: one failed (logged).
+  bool start_all() {
+    for (auto& a : agents_) {
+      spawn(a);
+      log_line("coord", "started " + a.name + " (pid " + std::to_string(a.pid) + ")");
+      const auto deadline = Clock::now() + std::chrono::duration<double>(r_.ready_timeout);
+      while (!a.ready && !stopping_) {
+        if (Clock::now() > deadline) {
+          log_line("coord", a.name + " did not report ready within " + std::to_string(static_cast<int>(r_.ready_timeout)) + " s; stopping");
+          return false;
+        }
+        if (a.pid < 0) {
+          log_line("coord", a.name + " exited before it was ready; stopping");
+          return false;
+        }
+        poll_once(100);
+      }
+      if (stopping_) return true;
+    }
+    log_line("coord", "all agents ready");
+    return true;
+  }
+
+  // JACK calls these on its own threads: they only raise a flag and wake poll().
+  static void on_jack_shutdown(void* self) {
+    auto* c = static_cast<Coordinator*>(self);
+    c->jack_lost_.store(true);
+    c->wake();
+  }
+  static void on_port_connect(jack_port_id_t, jack_port_id_t, int, void* self) {
+    auto* c = static_cast<Coordinator*>(self);
+    c->ports_changed_.store(true);
+    c->wake();
+  }
+  void wake() const {
+    const uint64_t one = 1;
+    if (write(wake_fd_, &one, sizeof one) < 0) return;  // the counter is full: poll() wakes anyway
+  }
+
+  void attach_jack(jack_client_t* c) {
+    jack_ = c;
+    jack_lost_.store(false);
+    jack_on_shutdown(jack_, &Coordinator::on_jack_shutdown, this);
+    jack_set_port_connect_callback(jack_, &Coordinator::on_port_connect, this);
+    // Notifications (shutdown, connections) reach active clients only; this one has no process callback.
+    jack_activate(jack_);
+  }
+
+  // The JACK server stopped: every agent loses its client, so the set is stopped as a whole.
+  void on_jack_lost() {
+    jack_down_ = true;
+    log_line("coord", "the JACK server stopped; stopping the set");
+    for (auto& a : agents_) a.restart_pending = false;
+    stop_agents();
+    jack_client_close(jack_);
+    jack_ = nullptr;
+    if (r_.jack_lost == "exit") {
+      log_line("coord", "exiting (--jack-lost exit)");
+      exit_code_ = masa::cli::kExitBadInput;
+      stopping_ = true;
+      return;
+    }
+    log_line("coord", "waiting for the JACK server to come back (--jack-lost wait; SIGINT to stop)");
+    next_jack_try_ = Clock::now();
+  }
+
+  // Tries to reach the server once a second; when it is back, starts the set again from scratch.
+  // False: the set could not be started again.
+  bool wait_for_jack() {
+    if (Clock::now() < next_jack_try_) return true;
+    next_jack_try_ = Clock::now() + std::chrono::seconds(1);
+    jack_status_t status{};
+    jack_set_error_function(+[](const char*) {});  // "cannot connect" once a second is noise
+    jack_client_t* c = jack_client_open("masa_coord", JackNoStartServer, &status);
+    jack_set_error_function(nullptr);  // JACK's default printer again
+    if (c == nullptr) return true;
+    jack_client_close(c);
+    try {
+      attach_jack(masa::live::open_jack_client("masa_coord"));
+    } catch (const rt::ConfigError& e) {
+      log_line("coord", std::string("the JACK server is back but: ") + e.what());
+      return true;
+    }
+    jack_down_ = false;
+    log_line("coord", "the JACK server is back; starting the set again");
+    for (auto& a : agents_) {
+      a.crashes.clear();
+      a.gave_up = false;
+      a.saved_in.clear();
+      a.saved_out.clear();
+    }
+    return start_all();
+  }
+
+  void restart_due() {
+    const auto now = Clock::now();
+    for (auto& a : agents_) {
+      if (!a.restart_pending || a.pid > 0 || now < a.restart_at) continue;
+      a.restart_pending = false;
+      spawn(a);
+      log_line("coord", "restarted " + a.name + " (pid " + std::to_string(a.pid) + ")");
+    }
+  }
+
+  // Remembers each running agent's connections. A port seen without any connection keeps what it
+  // had: a dying agent's ports are disconnected before they disappear (so disconnecting every
+  // connection of a port by hand is not remembered either).
+  void save_connections() {
+    if (jack_ == nullptr) return;
+    for (auto& a : agents_) {
+      if (a.pid < 0 || !a.ready) continue;
+      const bool changed = save_ports(a.inputs, a.saved_in) | save_ports(a.outputs, a.saved_out);
+      if (changed) log_line("coord", "remembered the JACK connections of " + a.name + ": " + describe_connections(a));
+    }
+  }
+
+  bool save_ports(const std::vector<std::string>& ports, std::vector<std::vector<std::string>>& saved) {
+    saved.resize(ports.size());
+    bool changed = false;
+    for (size_t k = 0; k < ports.size(); ++k) {
+      jack_port_t* p = jack_port_by_name(jack_, ports[k].c_str());
+      if (p == nullptr) continue;
+      std::vector<std::string> now;
+      if (const char** c = jack_port_get_all_connections(jack_, p)) {
+        for (const char** q = c; *q != nullptr; ++q) now.emplace_back(*q);
+        jack_free(c);
+      }
+      if (now.empty() || now == saved[k]) continue;
+      saved[k] = std::move(now);
+      changed = true;
+    }
+    return changed;
+  }
+
+  static std::string describe_connections(const AgentProc& a) {
+    std::string out;
+    auto add = [&](const std::vector<std::string>& ports, const std::vector<std::vector<std::string>>& saved,
+                   const char* arrow) {
+      for (size_t k = 0; k < ports.size() && k < saved.size(); ++k) {
+        if (saved[k].empty()) continue;
+        if (!out.empty()) out += "; ";
+        out += ports[k] + arrow;
+        for (size_t i = 0; i < saved[k].size(); ++i) out += (i ? ", " : "") + saved[k][i];
+      }
+    };
+    add(a.inputs, a.saved_in, " <- ");
+    add(a.outputs, a.saved_out, " -> ");
+    return out.empty() ? "none" : out;
+  }
+
+  // A control path that exists is only reused when it is a FIFO nobody listens on (a coordinator
+  // that is gone): a regular file is never deleted, and a running coordinator keeps its FIFO.
   void open_control() {
     control_path_ = r_.control.empty() ? default_control_path() : fs::path(r_.control);
-    unlink(control_path_.c_str());
+    struct stat sb {};
+    if (lstat(control_path_.c_str(), &sb) == 0) {
+      if (!S_ISFIFO(sb.st_mode)) {
+        throw rt::ConfigError("--control " + control_path_.string() +
+                              ": exists and is not a FIFO; it is left alone (choose another --control path)");
+      }
+      const int probe = open(control_path_.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+      if (probe >= 0) {
+        close(probe);
+        throw rt::ConfigError("--control " + control_path_.string() +
+                              ": another coordinator is listening on it; stop that one or choose another --control path");
+      }
+      unlink(control_path_.c_str());
+    }
     if (mkfifo(control_path_.c_str(), 0600) != 0) {
       spdlog::warn("cannot create the control FIFO {}: `masa coord restart` will not reach this coordinator", control_path_.string());
       return;
@@ -211,6 +384,7 @@ class Coordinator {
   void poll_once(int timeout_ms) {
     std::vector<pollfd> fds;
     fds.push_back({sigfd_, POLLIN, 0});
+    fds.push_back({wake_fd_, POLLIN, 0});
     if (control_fd_ >= 0) fds.push_back({control_fd_, POLLIN, 0});
     std::vector<AgentProc*> who;
     for (auto& a : agents_) {
@@ -222,6 +396,10 @@ class Coordinator {
     if (poll(fds.data(), fds.size(), timeout_ms) <= 0) return;
     size_t k = 0;
     if (fds[k++].revents & POLLIN) handle_signals();
+    if (fds[k++].revents & POLLIN) {
+      uint64_t n = 0;
+      if (read(wake_fd_, &n, sizeof n) < 0) n = 0;  // only clears the counter; the flags say why
+    }
     if (control_fd_ >= 0 && (fds[k++].revents & POLLIN)) handle_control();
     for (size_t i = 0; i < who.size(); ++i) {
       if (fds[k + i].revents & (POLLIN | POLLHUP)) read_output(*who[i]);
@@ -255,7 +433,8 @@ class Coordinator {
         const std::string how = WIFEXITED(st) ? "exited with code " + std::to_string(WEXITSTATUS(st))
                                               : std::string("was killed by ") + strsignal(WTERMSIG(st));
         log_line("coord", a.name + " " + how);
-        if (stopping_) break;
+        // Stopping, or the JACK server is gone (the set starts again when it is back).
+        if (stopping_ || jack_down_ || jack_lost_.load()) break;
         const bool asked = a.restart_requested;
         a.restart_requested = false;
         if (!asked && r_.no_restart) break;
@@ -265,8 +444,20 @@ class Coordinator {
           if (static_cast<int>(a.crashes.size()) > r_.max_restarts) {
             log_line("coord", a.name + " crashed " + std::to_string(a.crashes.size()) + " times within 60 s; not restarting it");
             a.gave_up = true;
+            if (std::all_of(agents_.begin(), agents_.end(), [](const AgentProc& x) { return x.gave_up; })) {
+              log_line("coord", "every agent has stopped for good; exiting");
+              exit_code_ = masa::cli::kExitBadInput;
+              stopping_ = true;
+            }
             break;
           }
+          const double delay = restart_delay_s(a.crashes.size());
+          a.restart_pending = true;
+          a.restart_at = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(delay));
+          char text[96];
+          std::snprintf(text, sizeof text, " in %.1f s (crash %zu within 60 s)", delay, a.crashes.size());
+          log_line("coord", "restarting " + a.name + text);
+          break;
         }
         spawn(a);
         log_line("coord", "restarted " + a.name + " (pid " + std::to_string(a.pid) + ")");
@@ -350,7 +541,23 @@ class Coordinator {
   // docs/decisions.md D1: every JACK input of an agent is connected here, the k-th capture port to input_k.
   void connect_ports(AgentProc& a) {
     if (jack_ == nullptr) return;
-    if (!a.inputs.empty()) {
+    const auto has = [](const std::vector<std::vector<std::string>>& saved) {
+      return std::any_of(saved.begin(), saved.end(), [](const auto& v) { return !v.empty(); });
+    };
+    const bool restore_in = has(a.saved_in), restore_out = has(a.saved_out);
+    for (size_t k = 0; restore_in && k < a.inputs.size() && k < a.saved_in.size(); ++k) {
+      for (const auto& src : a.saved_in[k]) {
+        const std::string err = masa::live::jack_connect_ports(jack_, src, a.inputs[k]);
+        log_line("coord", err.empty() ? "connected " + src + " -> " + a.inputs[k] + " (as before the restart)" : err);
+      }
+    }
+    for (size_t k = 0; restore_out && k < a.outputs.size() && k < a.saved_out.size(); ++k) {
+      for (const auto& dst : a.saved_out[k]) {
+        const std::string err = masa::live::jack_connect_ports(jack_, a.outputs[k], dst);
+        log_line("coord", err.empty() ? "connected " + a.outputs[k] + " -> " + dst + " (as before the restart)" : err);
+      }
+    }
+    if (!a.inputs.empty() && !restore_in) {
       const auto sources = ports_for(r_.capture, JackPortIsOutput);
       if (sources.size() < a.inputs.size()) {
         log_line("coord", a.name + ": only " + std::to_string(sources.size()) + " capture ports match '" + r_.capture + "' for " +
@@ -362,7 +569,7 @@ class Coordinator {
       }
     }
     const bool plays = std::find(r_.play_agents.begin(), r_.play_agents.end(), a.type) != r_.play_agents.end();
-    if (plays && !a.outputs.empty()) {
+    if (plays && !a.outputs.empty() && !restore_out) {
       const auto sinks = ports_for(r_.playback, JackPortIsInput);
       for (size_t k = 0; k < a.outputs.size() && k < sinks.size(); ++k) {
         const std::string err = masa::live::jack_connect_ports(jack_, a.outputs[k], sinks[k]);
@@ -373,6 +580,12 @@ class Coordinator {
 
   void stop_all() {
     stopping_ = true;
+    stop_agents();
+    log_line("coord", "all agents stopped");
+  }
+
+  // SIGTERM to every agent (last started first), SIGKILL to any still running after 5 s.
+  void stop_agents() {
     for (auto it = agents_.rbegin(); it != agents_.rend(); ++it)
       if (it->pid > 0) kill(it->pid, SIGTERM);
     const auto deadline = Clock::now() + std::chrono::seconds(5);
@@ -391,7 +604,6 @@ class Coordinator {
         a.pid = -1;
       }
     }
-    log_line("coord", "all agents stopped");
   }
 
   CoordRequest r_;
@@ -400,6 +612,11 @@ class Coordinator {
   jack_client_t* jack_ = nullptr;
   std::unique_ptr<masa::cli::TmuxPanes> tmux_;
   int sigfd_ = -1;
+  int wake_fd_ = -1;  // eventfd: JACK's threads wake poll() through it
+  std::atomic<bool> jack_lost_{false}, ports_changed_{false};
+  bool jack_down_ = false;
+  Clock::time_point next_jack_try_;
+  int exit_code_ = masa::cli::kExitOk;
   int control_fd_ = -1;
   fs::path control_path_;
   std::string control_partial_;
@@ -435,6 +652,11 @@ std::function<int()> add_coord(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--max-restarts", r->max_restarts, "crashes within 60 s after which an agent stays down")->check(CLI::NonNegativeNumber);
   app.add_flag("--no-restart", r->no_restart, "do not restart agents that crash");
+  app.add_option("--jack-lost", r->jack_lost,
+                 "when the JACK server stops: 'wait' (stop the set, start it again when the server is back) or 'exit' "
+                 "(stop the set and exit with code 1)")
+      ->check(CLI::IsMember({"wait", "exit"}))
+      ->capture_default_str();
   app.add_flag("--no-jack", r->no_jack, "run the agents without JACK (message-only sets)");
   app.add_flag("--tmux", r->tmux, "one tmux pane per agent (session masa-SET) instead of [agent]-prefixed lines");
   app.add_option("--tmux-socket", r->tmux_socket, "tmux server socket name (tmux -L), e.g. to keep it apart from yours");

@@ -41,7 +41,8 @@ std::function<int()> add_play(CLI::App& app) {
                  "JACK port regex: out_k is connected to the k-th matching input port (repeatable, e.g. 'soundloc:input_')");
   app.add_option("--client", r->client, "JACK client name");
   app.add_flag("--loop", r->loop, "start again at the end (until SIGINT/SIGTERM)");
-  app.footer("Prints `MASA_READY {json}` once its ports exist; exits 0 when the file has been played.");
+  app.footer("Prints `MASA_READY {json}` once its ports exist; exits 0 when the file has been played, 1 if the JACK "
+             "server stops first.");
   return [r] {
     masa::cli::block_stop_signals();
     auto audio = masa::cli::load_input(r->file, [](const std::string& s) { spdlog::warn("{}", s); });
@@ -67,11 +68,16 @@ std::function<int()> add_play(CLI::App& app) {
     nlohmann::json ready{{"name", "play"}, {"outputs", player.ports()}, {"pid", static_cast<int>(getpid())}, {"seconds", seconds}};
     std::cout << masa::cli::kReadyPrefix << ready.dump() << std::endl;
     bool interrupted = false;
-    while (!player.finished()) {
+    while (!player.finished() && !player.server_gone()) {
       if (stop_signal_within(0.05)) {
         interrupted = true;
         break;
       }
+    }
+    if (player.server_gone()) {
+      spdlog::error("the JACK server stopped after {:.2f} s of {}; exiting",
+                    static_cast<double>(player.frames_played()) / rt::kSampleRate, r->file);
+      return masa::cli::kExitBadInput;
     }
     spdlog::info("played {:.2f} s of {}{}, {} xruns", static_cast<double>(player.frames_played()) / rt::kSampleRate, r->file,
                  interrupted ? " (interrupted)" : "", player.xruns());

@@ -46,13 +46,18 @@ std::function<int()> add_record(CLI::App& app) {
     sigaddset(&set, SIGINT);
     sigaddset(&set, SIGTERM);
     double left = r->duration > 0 ? r->duration : 1e300;
-    while (left > 0) {
+    while (left > 0 && !rec.server_gone()) {
       const double step = std::min(0.1, left);
       timespec ts{0, static_cast<long>(step * 1e9)};
       if (sigtimedwait(&set, nullptr, &ts) > 0) break;
       left -= step;
     }
     rec.stop();
+    if (rec.server_gone()) {
+      spdlog::error("the JACK server stopped: recorded {:.2f} s to {} before it did",
+                    static_cast<double>(rec.frames_written()) / rt::kSampleRate, r->out);
+      return masa::cli::kExitBadInput;
+    }
     spdlog::info("recorded {:.2f} s from {} port(s) to {} ({} periods dropped, {} xruns)",
                  static_cast<double>(rec.frames_written()) / rt::kSampleRate, ports.size(), r->out, rec.dropped_periods(), rec.xruns());
     return masa::cli::kExitOk;

@@ -4,7 +4,7 @@ masa_test(live_ring_test SOURCES spsc_ring_test.cpp jitter_buffer_test.cpp DEPS 
 masa_test(live_executor_test SOURCES live_executor_test.cpp alloc_counter.cpp DEPS masa::live masa_test_agents masa_agents LABELS needs_jack TIMEOUT 120)
 target_include_directories(live_executor_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-masa_test(live_coord_test SOURCES coord_test.cpp DEPS PkgConfig::JACK PkgConfig::HTTPLIB LABELS needs_jack TIMEOUT 180)
+masa_test(live_coord_test SOURCES coord_test.cpp DEPS PkgConfig::JACK PkgConfig::HTTPLIB masa::audio_io LABELS needs_jack TIMEOUT 300)
 target_include_directories(live_coord_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(live_coord_test PRIVATE MASA_TEST_HOST="$<TARGET_FILE:masa_test_host>")
 add_dependencies(live_coord_test masa_test_host)

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <chrono>
 #include <regex>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <set>
@@ -17,6 +18,7 @@
 #include <httplib.h>
 
 #include "live_test_support.hpp"
+#include "masa/audio_io/wav_file.hpp"
 
 using masa::testing::Child;
 
@@ -204,6 +206,144 @@ TEST(CoordTmux, OnePanePerAgentFollowingItsLog) {
   EXPECT_EQ(coord.wait(15), 0) << coord.read_rest(1);
   EXPECT_NE(tmux_out("has-session -t masa-Messages; echo rc=$?").find("rc=1"), std::string::npos);
   std::system(("tmux -L " + socket + " kill-server 2>/dev/null; rm -rf " + logs).c_str());
+}
+
+namespace {
+// The connections of a JACK port, by name.
+std::set<std::string> connections_of(const std::string& port) {
+  jack_status_t st{};
+  jack_client_t* c = jack_client_open("masa-test-query", JackNoStartServer, &st);
+  std::set<std::string> out;
+  if (c == nullptr) return out;
+  if (jack_port_t* p = jack_port_by_name(c, port.c_str())) {
+    if (const char** conns = jack_port_get_all_connections(c, p)) {
+      for (const char** q = conns; *q != nullptr; ++q) out.insert(*q);
+      jack_free(conns);
+    }
+  }
+  jack_client_close(c);
+  return out;
+}
+
+bool rewire(const std::string& from_old, const std::string& from_new, const std::string& to) {
+  jack_status_t st{};
+  jack_client_t* c = jack_client_open("masa-test-rewire", JackNoStartServer, &st);
+  if (c == nullptr) return false;
+  const bool ok = jack_disconnect(c, from_old.c_str(), to.c_str()) == 0 && jack_connect(c, from_new.c_str(), to.c_str()) == 0;
+  jack_client_close(c);
+  return ok;
+}
+}  // namespace
+
+// A crashing agent comes back after 0.5 s, 1 s, 2 s (not in a tight loop), and with the JACK
+// connections its ports had — here one changed by hand after the coordinator made it.
+TEST_F(Coord, RestartsBackOffAndRestoreTheAgentsConnections) {
+  ASSERT_TRUE(jack_.ready());
+  Child coord({kHost, "coord", kSet, "--capture", "^system:capture_", "--control", control_});
+  std::string line;
+  pid_t probe = ready_pid(coord, "test_block_probe", 30);
+  ASSERT_GT(probe, 0) << coord.read_rest(1);
+  ASSERT_FALSE(wait_line(coord, "\\[coord\\] all agents ready", 30, line).empty()) << coord.output();
+  ASSERT_TRUE(rewire("system:capture_1", "system:capture_3", "test_block_probe:input_1"));
+  ASSERT_FALSE(wait_line(coord, "remembered the JACK connections of test_block_probe: .*input_1 <- system:capture_3;", 10,
+                         line)
+                   .empty())
+      << coord.output();
+  for (const char* delay : {"0.5 s \\(crash 1 ", "1.0 s \\(crash 2 ", "2.0 s \\(crash 3 "}) {
+    kill(probe, SIGKILL);
+    ASSERT_FALSE(wait_line(coord, std::string("\\[coord\\] restarting test_block_probe in ") + delay, 10, line).empty())
+        << coord.output();
+    probe = ready_pid(coord, "test_block_probe", 15);
+    ASSERT_GT(probe, 0) << coord.read_rest(1);
+    ASSERT_FALSE(
+        wait_line(coord, "connected system:capture_3 -> test_block_probe:input_1 \\(as before the restart\\)", 10, line).empty())
+        << coord.output();
+    EXPECT_EQ(connections_of("test_block_probe:input_1"), std::set<std::string>{"system:capture_3"});
+    EXPECT_EQ(connections_of("test_block_probe:input_2"), std::set<std::string>{"system:capture_2"});
+  }
+  coord.signal(SIGTERM);
+  EXPECT_EQ(coord.wait(15), 0) << coord.read_rest(1);
+}
+
+// jackd stops: the set is stopped (no restart loop against a dead server) and started again,
+// in order, when a server of the same name is back.
+TEST_F(Coord, WaitsForTheJackServerAndStartsTheSetAgain) {
+  ASSERT_TRUE(jack_.ready());
+  Child coord({kHost, "coord", kSet, "--capture", "^system:capture_", "--control", control_});
+  std::string line;
+  ASSERT_FALSE(wait_line(coord, "\\[coord\\] all agents ready", 40, line).empty()) << coord.read_rest(1);
+  jack_.stop();
+  ASSERT_FALSE(wait_line(coord, "\\[coord\\] waiting for the JACK server to come back", 20, line).empty()) << coord.read_rest(1);
+  ASSERT_TRUE(jack_.start());
+  ASSERT_FALSE(wait_line(coord, "\\[coord\\] the JACK server is back; starting the set again", 20, line).empty())
+      << coord.read_rest(1);
+  ASSERT_FALSE(wait_line(coord, "\\[coord\\] all agents ready", 40, line).empty()) << coord.read_rest(1);
+  EXPECT_EQ(connections_of("test_block_probe:input_1"), std::set<std::string>{"system:capture_1"});
+  const std::string out = coord.output();
+  EXPECT_EQ(out.find("restarting test_"), std::string::npos) << "restarted against a dead server:\n" << out;
+  coord.signal(SIGTERM);
+  EXPECT_EQ(coord.wait(15), 0) << coord.read_rest(1);
+}
+
+TEST_F(Coord, JackLostExitStopsTheSetAndExitsNonZero) {
+  ASSERT_TRUE(jack_.ready());
+  Child coord({kHost, "coord", kSet, "--capture", "^system:capture_", "--control", control_, "--jack-lost", "exit"});
+  std::set<pid_t> pids;
+  for (const char* a : {"test_block_probe", "test_doa_source", "test_doa_sink"}) {
+    const pid_t p = ready_pid(coord, a, 30);
+    ASSERT_GT(p, 0) << coord.read_rest(1);
+    pids.insert(p);
+  }
+  jack_.stop();
+  EXPECT_EQ(coord.wait(20), 1) << coord.read_rest(1);
+  const std::string out = coord.read_rest(1);
+  EXPECT_NE(out.find("[coord] the JACK server stopped; stopping the set"), std::string::npos) << out;
+  EXPECT_NE(out.find("[coord] exiting (--jack-lost exit)"), std::string::npos) << out;
+  for (pid_t p : pids) EXPECT_FALSE(alive(p)) << "orphan pid " << p;
+}
+
+// masa play ends (code 1, with a message) when the server it plays into stops.
+TEST_F(Coord, PlayExitsWhenTheJackServerStops) {
+  ASSERT_TRUE(jack_.ready());
+  const std::string wav = ::testing::TempDir() + "/coord-play-" + std::to_string(getpid()) + ".wav";
+  masa::audio_io::write_wav_mono(wav, 48000, std::vector<float>(48000 * 30, 0.0f));
+  Child play({kHost, "play", wav});
+  std::string line;
+  ASSERT_FALSE(wait_line(play, "MASA_READY", 20, line).empty()) << play.read_rest(1);
+  jack_.stop();
+  EXPECT_EQ(play.wait(20), 1) << play.read_rest(1);
+  EXPECT_NE(play.read_rest(1).find("the JACK server stopped after"), std::string::npos) << play.output();
+  std::filesystem::remove(wav);
+}
+
+// --control never deletes a file that is not a FIFO, and a second coordinator does not take the
+// first one's FIFO over (`masa coord restart` still reaches the first).
+TEST_F(Coord, ControlPathIsNeitherDeletedNorTakenOver) {
+  ASSERT_TRUE(jack_.ready());
+  const std::string plain = ::testing::TempDir() + "/coord-plain-" + std::to_string(getpid());
+  { std::ofstream(plain) << "keep me\n"; }
+  {
+    Child c({kHost, "coord", kSet, "--control", plain, "--capture", "^system:capture_"});
+    EXPECT_EQ(c.wait(20), 1);
+    EXPECT_NE(c.read_rest(1).find("--control " + plain + ": exists and is not a FIFO; it is left alone"), std::string::npos)
+        << c.output();
+    std::ifstream in(plain);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "keep me\n");
+  }
+  std::filesystem::remove(plain);
+  Child first({kHost, "coord", kSet, "--capture", "^system:capture_", "--control", control_});
+  std::string line;
+  ASSERT_FALSE(wait_line(first, "\\[coord\\] all agents ready", 40, line).empty()) << first.read_rest(1);
+  {
+    Child second({kHost, "coord", kSet, "--capture", "^system:capture_", "--control", control_});
+    EXPECT_EQ(second.wait(20), 1);
+    EXPECT_NE(second.read_rest(1).find("another coordinator is listening on it"), std::string::npos) << second.output();
+  }
+  Child ask({kHost, "coord", "restart", "test_doa_sink", "--control", control_});
+  EXPECT_EQ(ask.wait(10), 0) << ask.read_rest(1);
+  EXPECT_GT(ready_pid(first, "test_doa_sink", 15), 0) << first.read_rest(1);
+  first.signal(SIGTERM);
+  EXPECT_EQ(first.wait(15), 0) << first.read_rest(1);
 }
 
 TEST(CoordCli, BadInput) {

@@ -44,6 +44,8 @@ class Child {
   }
 
   void start(const std::vector<std::string>& argv) {
+    if (fd_ >= 0) close(fd_);  // a Child may be started again once the last one ended
+    fd_ = -1;
     int p[2];
     if (pipe(p) != 0) return;
     pid_ = fork();
@@ -66,6 +68,7 @@ class Child {
   }
 
   pid_t pid() const { return pid_; }
+  bool running() const { return pid_ > 0; }
 
   // Next whole line within `seconds`; false on timeout or end of output.
   bool read_line(std::string& line, double seconds) {
@@ -161,7 +164,13 @@ class JackDummyServer {
     name_ = "masa-test-" + std::to_string(getpid()) + "-" + std::to_string(count++);
     setenv("JACK_DEFAULT_SERVER", name_.c_str(), 1);
     setenv("JACK_NO_AUDIO_RESERVATION", "1", 1);
+    start();
+  }
+  ~JackDummyServer() { stop(); }
+  // The server of the same name again (after stop()); true once a client can connect.
+  bool start() {
     server_.start({"jackd", "-r", "-d", "dummy", "-r", "48000", "-p", "1024", "-C", "3", "-P", "2"});
+    ready_ = false;
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     while (std::chrono::steady_clock::now() < end) {
       jack_status_t st{};
@@ -173,10 +182,17 @@ class JackDummyServer {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
+    return ready_;
   }
-  ~JackDummyServer() {
+  // Stops the server (as a crash of jackd would, for its clients).
+  void stop() {
+    if (!server_.running()) return;
     server_.signal(SIGTERM);
-    if (server_.wait(5) < 0) server_.signal(SIGKILL);
+    if (server_.wait(5) < 0) {
+      server_.signal(SIGKILL);
+      server_.wait(5);
+    }
+    ready_ = false;
   }
   bool ready() const { return ready_; }
   const std::string& name() const { return name_; }

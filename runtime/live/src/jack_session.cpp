@@ -50,11 +50,13 @@ extern "C" int player_xrun_cb(void* arg) {
   static_cast<FilePlayer*>(arg)->count_xrun();
   return 0;
 }
+extern "C" void player_shutdown_cb(void* arg) { static_cast<FilePlayer*>(arg)->mark_server_gone(); }
 extern "C" int recorder_cb(jack_nframes_t n, void* arg) { return static_cast<PortRecorder*>(arg)->process(n); }
 extern "C" int recorder_xrun_cb(void* arg) {
   static_cast<PortRecorder*>(arg)->count_xrun();
   return 0;
 }
+extern "C" void recorder_shutdown_cb(void* arg) { static_cast<PortRecorder*>(arg)->mark_server_gone(); }
 }  // namespace
 
 FilePlayer::FilePlayer(const std::string& client_name, audio_io::AudioData audio, bool loop)
@@ -70,11 +72,12 @@ FilePlayer::FilePlayer(const std::string& client_name, audio_io::AudioData audio
   }
   jack_set_process_callback(client_, player_cb, this);
   jack_set_xrun_callback(client_, player_xrun_cb, this);
+  jack_on_shutdown(client_, player_shutdown_cb, this);
 }
 
 FilePlayer::~FilePlayer() {
   if (client_ != nullptr) {
-    jack_deactivate(client_);
+    if (!server_gone()) jack_deactivate(client_);
     jack_client_close(client_);
   }
 }
@@ -132,6 +135,7 @@ PortRecorder::PortRecorder(const std::string& client_name, const std::vector<std
   writer_ = std::make_unique<audio_io::WavWriter>(out, rt::kSampleRate, static_cast<int>(sources_.size()));
   jack_set_process_callback(client_, recorder_cb, this);
   jack_set_xrun_callback(client_, recorder_xrun_cb, this);
+  jack_on_shutdown(client_, recorder_shutdown_cb, this);
 }
 
 PortRecorder::~PortRecorder() {
@@ -172,7 +176,7 @@ void PortRecorder::start() {
 }
 
 void PortRecorder::stop() {
-  if (client_ != nullptr) jack_deactivate(client_);
+  if (client_ != nullptr && !server_gone()) jack_deactivate(client_);
   if (running_.exchange(false) && thread_.joinable()) thread_.join();
   if (writer_) writer_->close();
 }

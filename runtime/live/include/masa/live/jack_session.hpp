@@ -38,6 +38,9 @@ class FilePlayer {
   std::string connect(const std::string& own_port, const std::string& to);
   int process(jack_nframes_t n);
   void count_xrun() { xruns_.fetch_add(1); }
+  // The JACK server stopped (jack_on_shutdown): nothing more will be played.
+  bool server_gone() const { return server_gone_.load(); }
+  void mark_server_gone() { server_gone_.store(true); }
 
  private:
   jack_client_t* client_ = nullptr;
@@ -46,7 +49,7 @@ class FilePlayer {
   std::vector<jack_port_t*> ports_;
   std::vector<std::string> port_names_;
   std::atomic<int64_t> position_{0};
-  std::atomic<bool> finished_{false};
+  std::atomic<bool> finished_{false}, server_gone_{false};
   std::atomic<uint64_t> xruns_{0};
 };
 
@@ -62,6 +65,9 @@ class PortRecorder {
   uint64_t xruns() const { return xruns_.load(); }
   int process(jack_nframes_t n);
   void count_xrun() { xruns_.fetch_add(1); }
+  // The JACK server stopped: what was recorded so far is still written by stop().
+  bool server_gone() const { return server_gone_.load(); }
+  void mark_server_gone() { server_gone_.store(true); }
 
  private:
   struct Ring;
@@ -71,7 +77,7 @@ class PortRecorder {
   std::unique_ptr<Ring> ring_;
   std::unique_ptr<audio_io::WavWriter> writer_;
   std::thread thread_;
-  std::atomic<bool> running_{false};
+  std::atomic<bool> running_{false}, server_gone_{false};
   std::atomic<int64_t> frames_written_{0};
   std::atomic<uint64_t> dropped_{0}, xruns_{0};
 };
