@@ -1,6 +1,9 @@
 # Helpers that keep every target built the same way.
 
-set(MASA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+set(MASA_WARNINGS -Wall -Wextra -Wpedantic -Wnon-virtual-dtor)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND MASA_WARNINGS -Wshadow=local)  # GCC's spelling; clang (the fuzz build) has no "=local"
+endif()
 if(MASA_WERROR)
   list(APPEND MASA_WARNINGS -Werror)
 endif()

@@ -40,6 +40,7 @@ dev_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   klettres-data ktuberling-data  # training talkers: spoken letters, syllables, words, one per language folder
   libtorch-dev libopenblas0-pthread  # masa-train, libtorch parity (OpenBLAS: 2-8x faster libtorch)
+  clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer with ASan and UBSan
 )
 cmake_flags=()
 if [ "$profile" = dev ]; then

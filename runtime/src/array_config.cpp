@@ -69,16 +69,17 @@ std::vector<std::string> names_in(const std::filesystem::path& dir) {
 
 }  // namespace
 
-ArrayGeometry parse_array(const std::string& text, const std::string& source) {
+namespace {
+ArrayGeometry parse_array_yaml(const std::string& text, const std::string& source) {
   YAML::Node root = yaml_detail::load_text(text, source);
   if (!root.IsMap()) fail(source, "(top level)", root, "expected a mapping with name and mics");
   for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = yaml_detail::scalar_text(kv.first, source, "(a key)");
     if (k != "name" && k != "speed_of_sound" && k != "mics")
       fail(source, k, kv.first, "unknown field (expected name, speed_of_sound, mics)");
   }
   ArrayGeometry a;
-  if (root["name"]) a.name = root["name"].as<std::string>();
+  if (root["name"]) a.name = yaml_detail::scalar_text(root["name"], source, "name");
   if (root["speed_of_sound"]) {
     a.speed_of_sound = number_at(root["speed_of_sound"], source, "speed_of_sound");
     if (a.speed_of_sound <= 0) fail(source, "speed_of_sound", root["speed_of_sound"], "must be positive (m/s)");
@@ -98,7 +99,7 @@ ArrayGeometry parse_array(const std::string& text, const std::string& source) {
     } else if (m.IsMap()) {
       if (!m["x"] || !m["y"]) fail(source, field, m, "expected x and y (and optionally z)");
       for (const auto& kv : m) {
-        const std::string k = kv.first.as<std::string>();
+        const std::string k = yaml_detail::scalar_text(kv.first, source, field + " (a key)");
         if (k != "x" && k != "y" && k != "z") fail(source, field + "." + k, kv.first, "unknown field (expected x, y, z)");
       }
       p.x = number_at(m["x"], source, field + ".x");
@@ -111,6 +112,11 @@ ArrayGeometry parse_array(const std::string& text, const std::string& source) {
   }
   if (auto err = validate(a, 1)) fail(source, "mics", mics, *err);
   return a;
+}
+}  // namespace
+
+ArrayGeometry parse_array(const std::string& text, const std::string& source) {
+  return yaml_detail::with_file_errors(source, [&] { return parse_array_yaml(text, source); });
 }
 
 ArrayGeometry load_array(const std::string& name_or_path, const std::filesystem::path& data_dir) {

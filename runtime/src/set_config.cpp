@@ -7,17 +7,11 @@ namespace masa::rt {
 std::filesystem::path resolve_set_path(const std::string& name_or_path, const std::filesystem::path& data_dir);
 
 using yaml_detail::fail;
+using yaml_detail::scalar_text;
 
 namespace {
 
-std::string scalar_text(const YAML::Node& n, const std::string& source, const std::string& field) {
-  if (!n.IsScalar()) fail(source, field, n, "expected a single value");
-  return n.Scalar();
-}
-
-}  // namespace
-
-SetConfig parse_set(const std::string& text, const std::filesystem::path& source_path) {
+SetConfig parse_set_yaml(const std::string& text, const std::filesystem::path& source_path) {
   const std::string source = source_path.string();
   YAML::Node root = yaml_detail::load_text(text, source);
   if (!root.IsMap()) fail(source, "(top level)", root, "expected a mapping with name, agents, audio, topics");
@@ -44,13 +38,16 @@ SetConfig parse_set(const std::string& text, const std::filesystem::path& source
       if (const YAML::Node p = a["params"]) {
         if (!p.IsMap()) fail(source, field + ".params", p, "expected a mapping of parameter: value");
         for (const auto& kv : p) {
-          const std::string key = kv.first.as<std::string>();
+          const std::string key = scalar_text(kv.first, source, field + ".params (a key)");
           inst.params.emplace_back(key, scalar_text(kv.second, source, field + ".params." + key));
         }
       }
       if (const YAML::Node r = a["remap"]) {
         if (!r.IsMap()) fail(source, field + ".remap", r, "expected a mapping of topic: topic");
-        for (const auto& kv : r) inst.remap[kv.first.as<std::string>()] = kv.second.as<std::string>();
+        for (const auto& kv : r) {
+          const std::string from = scalar_text(kv.first, source, field + ".remap (a key)");
+          inst.remap[from] = scalar_text(kv.second, source, field + ".remap." + from);
+        }
       }
     } else {
       fail(source, field, a, "expected an agent name or a mapping");
@@ -73,13 +70,13 @@ SetConfig parse_set(const std::string& text, const std::filesystem::path& source
   if (const YAML::Node topics = root["topics"]) {
     if (!topics.IsMap()) fail(source, "topics", topics, "expected a mapping of topic: {latency, depth}");
     for (const auto& kv : topics) {
-      const std::string name = kv.first.as<std::string>();
+      const std::string name = scalar_text(kv.first, source, "topics (a key)");
       const std::string field = "topics." + name;
       TopicSettings ts;
       const YAML::Node t = kv.second;
       if (!t.IsMap()) fail(source, field, t, "expected {latency: seconds, depth: count}");
       for (const auto& f : t) {
-        const std::string k = f.first.as<std::string>();
+        const std::string k = scalar_text(f.first, source, field + " (a key)");
         if (k != "latency" && k != "depth" && k != "channels")
           fail(source, field + "." + k, f.first, "unknown field (expected latency, depth, channels)");
       }
@@ -97,12 +94,18 @@ SetConfig parse_set(const std::string& text, const std::filesystem::path& source
     }
   }
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = scalar_text(kv.first, source, "(a key)");
     if (key != "name" && key != "description" && key != "array" && key != "agents" && key != "audio" && key != "topics") {
       fail(source, key, kv.first, "unknown field (expected name, description, array, agents, audio, topics)");
     }
   }
   return set;
+}
+
+}  // namespace
+
+SetConfig parse_set(const std::string& text, const std::filesystem::path& source_path) {
+  return yaml_detail::with_file_errors(source_path.string(), [&] { return parse_set_yaml(text, source_path); });
 }
 
 SetConfig load_set(const std::string& name_or_path, const std::filesystem::path& data_dir) {

@@ -128,6 +128,14 @@ TEST(TorchCheckpoint, TruncatedFilesNameTheProblem) {
   EXPECT_THAT(convert_error(cut), HasSubstr("truncated"));
 }
 
+// Found by fuzz/fuzz_torch_checkpoint: a zip entry whose size field claims gigabytes made the
+// reader allocate them before reading a byte.
+TEST(TorchCheckpoint, AZipEntryThatClaimsTooMuchIsRefusedBeforeAllocating) {
+  const auto bad = fs::path(MASA_SOURCE_DIR) / "fuzz" / "regressions" / "torch_checkpoint" / "huge_entry_size.th";
+  EXPECT_THAT(convert_error(bad), HasSubstr("the archive is corrupt"));
+  EXPECT_THAT(convert_error(bad), HasSubstr(bad.string()));
+}
+
 TEST(TorchCheckpoint, NotACheckpointAndMissingTensor) {
   std::ofstream(tmp("junk.th")) << "hello world";
   EXPECT_THAT(convert_error(tmp("junk.th")), HasSubstr("neither a zip-format nor a legacy torch checkpoint"));

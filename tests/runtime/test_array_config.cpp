@@ -62,6 +62,14 @@ TEST(ArrayConfig, ClearErrors) {
             "arrays/x.yaml:2: mics: mic 1 lies more than 10 m from the origin on an axis (coordinates are metres)");
   EXPECT_EQ(error_of("speed_of_sound: 1e-9\nmics: [[0, 0], [0.1, 0]]\n"),
             "arrays/x.yaml:2: mics: speed_of_sound must be within [100, 2000] m/s");
+  // Found by fuzz/fuzz_array_yaml: a list as a key (or as the name) escaped as yaml-cpp's bare
+  // "bad conversion", naming no file.
+  EXPECT_EQ(error_of("mics: [[0, 0], [0.1, 0]]\n? [1, 2]\n: 3\n"),
+            "arrays/x.yaml:2: (a key): expected a plain value, not a list or a mapping");
+  EXPECT_EQ(error_of("name: [a]\nmics: [[0, 0], [0.1, 0]]\n"),
+            "arrays/x.yaml:1: name: expected a plain value, not a list or a mapping");
+  EXPECT_EQ(error_of("mics:\n  - {x: 0, y: 0, [z]: 1}\n"),
+            "arrays/x.yaml:2: mics[0] (a key): expected a plain value, not a list or a mapping");
 }
 
 TEST(ArrayConfig, MissingFileNamesIt) {

@@ -61,6 +61,14 @@ TEST(SetConfig, ErrorsNameFileLineAndField) {
   EXPECT_EQ(error_of("agents: [a]\naudio:\n  - {from: input}\n"), "sets/x.yaml:3: audio[0]: expected {from: SOURCE, to: AGENT.PORT}");
   EXPECT_EQ(error_of("agents: [a\n"), error_of("agents: [a\n"));
   EXPECT_NE(error_of("agents: [a\n").find("not valid YAML"), std::string::npos);
+  // Lists as keys escaped as yaml-cpp's bare "bad conversion" (the fuzz target's finding in arrays).
+  EXPECT_EQ(error_of("agents: [a]\n? [k]\n: 1\n"), "sets/x.yaml:2: (a key): expected a plain value, not a list or a mapping");
+  EXPECT_EQ(error_of("agents:\n  - {name: a, params: {[p]: 1}}\n"),
+            "sets/x.yaml:2: agents[0].params (a key): expected a plain value, not a list or a mapping");
+  EXPECT_EQ(error_of("agents:\n  - {name: a, remap: {/x: [y]}}\n"),
+            "sets/x.yaml:2: agents[0].remap./x: expected a plain value, not a list or a mapping");
+  EXPECT_EQ(error_of("agents: [a]\ntopics:\n  [t]: {latency: 0}\n"),
+            "sets/x.yaml:3: topics (a key): expected a plain value, not a list or a mapping");
 }
 
 TEST(SetConfig, EveryShippedSetParses) {

@@ -2,6 +2,8 @@
 
 #include <zip.h>
 
+#include <algorithm>
+
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -179,9 +181,19 @@ TorchCheckpoint read_zip(const std::filesystem::path& path) {
     zip_t* z;
     ~Closer() { zip_discard(z); }
   } closer{z};
+  std::error_code ec;
+  const auto archive_bytes = std::filesystem::file_size(path, ec);
   auto read_entry = [&](const std::string& name, std::string& out) -> bool {
     zip_stat_t st;
     if (zip_stat(z, name.c_str(), 0, &st) != 0) return false;
+    // The sizes come from the archive itself: check them before allocating. Deflate cannot
+    // expand more than 1032:1, and torch stores its entries uncompressed anyway.
+    const bool sized = (st.valid & ZIP_STAT_SIZE) && (st.valid & ZIP_STAT_COMP_SIZE);
+    if (!sized || (!ec && st.comp_size > archive_bytes) || st.size > 1032 * std::max<zip_uint64_t>(st.comp_size, 1)) {
+      throw WeightError(where + ": zip entry " + name + " claims " + std::to_string(st.size) + " bytes from " +
+                        std::to_string(st.comp_size) + " in an archive of " + std::to_string(archive_bytes) +
+                        ": the archive is corrupt");
+    }
     zip_file_t* f = zip_fopen(z, name.c_str(), 0);
     if (!f) throw WeightError(where + ": cannot open zip entry " + name);
     out.resize(static_cast<size_t>(st.size));
