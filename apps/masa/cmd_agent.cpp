@@ -21,7 +21,7 @@ namespace rt = masa::rt;
 namespace fs = std::filesystem;
 
 struct AgentRequest {
-  std::string name, type, in_set, params_file, array, client;
+  std::string name, type, in_set, params_file, array, client, secure;
   std::vector<std::string> sets, connect;
   int channels = 0;
   bool no_jack = false, no_type_info = false, json = false;
@@ -126,6 +126,7 @@ std::function<int()> add_agent(CLI::App& app) {
   app.add_option("--connect", r->connect, "JACK port to connect to input_1, input_2, … in order (repeatable)");
   app.add_flag("--no-jack", r->no_jack, "no JACK: periods from the system clock, silent input (message-only agents)");
   app.add_flag("--no-type-info", r->no_type_info, "register DDS types without XTypes information, as ROS 2 does");
+  app.add_option("--secure", r->secure, "DDS Security with this keystore (masa keystore DIR; default $MASA_DDS_SECURITY)");
   app.add_option("--duration", r->duration, "stop after this many seconds (default: run until SIGINT/SIGTERM)")->check(CLI::NonNegativeNumber);
   app.add_option("--status-interval", r->status_interval, "log statistics this often (s)")->check(CLI::NonNegativeNumber);
   app.add_flag("--json", r->json, "print the statistics as JSON when stopping");
@@ -142,6 +143,7 @@ std::function<int()> add_agent(CLI::App& app) {
     rt::Graph graph = rt::build_graph(set, gopt);
     masa::dds::TransportOptions topt;
     topt.type_information = !r->no_type_info;
+    topt.security_dir = r->secure;
     std::unique_ptr<masa::dds::LiveDdsTransport> dds;
     try {
       dds = std::make_unique<masa::dds::LiveDdsTransport>(topt);

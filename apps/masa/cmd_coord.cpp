@@ -33,6 +33,7 @@
 #include "dashboard_server.hpp"
 #include "tmux_panes.hpp"
 #include "live_host.hpp"
+#include "masa/dds/security.hpp"
 #include "masa/live/jack_session.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/graph.hpp"
@@ -54,6 +55,7 @@ struct CoordRequest {
   bool no_restart = false, no_jack = false;
   int max_restarts = 5;
   std::string jack_lost = "wait";  // what to do when the JACK server stops: wait | exit
+  std::string secure;              // DDS Security keystore for every agent (and the dashboard)
   bool tmux = false;        // one tmux pane per agent instead of prefixed lines
   std::string tmux_socket;  // tmux -L (empty: the default server)
 };
@@ -657,6 +659,9 @@ std::function<int()> add_coord(CLI::App& app) {
                  "(stop the set and exit with code 1)")
       ->check(CLI::IsMember({"wait", "exit"}))
       ->capture_default_str();
+  app.add_option("--secure", r->secure,
+                 "DDS Security for every agent and the dashboard with this keystore (masa keystore DIR): participants "
+                 "without it can neither read nor inject");
   app.add_flag("--no-jack", r->no_jack, "run the agents without JACK (message-only sets)");
   app.add_flag("--tmux", r->tmux, "one tmux pane per agent (session masa-SET) instead of [agent]-prefixed lines");
   app.add_option("--tmux-socket", r->tmux_socket, "tmux server socket name (tmux -L), e.g. to keep it apart from yours");
@@ -681,6 +686,16 @@ std::function<int()> add_coord(CLI::App& app) {
     (void)rt::build_graph(set, gopt);
     if (set.source.empty() || !fs::exists(set.source)) throw rt::ConfigError("set " + set.name + ": the coordinator needs a set file");
     set.source = fs::absolute(set.source);
+    if (!r->secure.empty()) {
+      // The agents (children) and the dashboard's transport read it from the environment.
+      const fs::path keys = fs::absolute(r->secure);
+      try {
+        masa::dds::check_keystore(keys);
+      } catch (const std::runtime_error& e) {
+        throw rt::ConfigError(std::string("--secure: ") + e.what());
+      }
+      setenv("MASA_DDS_SECURITY", keys.c_str(), 1);
+    }
     Coordinator::block_handled_signals();
     Coordinator c(*r, std::move(set));
     std::unique_ptr<masa::cli::LiveDashboard> dash;

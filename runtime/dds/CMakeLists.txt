@@ -11,7 +11,8 @@ idlc_generate(TARGET masa_dds_idl FILES ${MASA_IDL_FILES} INCLUDES "${MASA_IDL_D
 set(MASA_IDL_DIR "${MASA_IDL_DIR}" PARENT_SCOPE)
 set(MASA_IDL_FILES "${MASA_IDL_FILES}" PARENT_SCOPE)
 
+pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 masa_library(dds
-  SOURCES src/ros_names.cpp src/type_support.cpp src/transport.cpp
+  SOURCES src/ros_names.cpp src/type_support.cpp src/transport.cpp src/security.cpp
   DEPS masa::runtime masa::live CycloneDDS::ddsc
-  PRIVATE_DEPS masa_dds_idl)
+  PRIVATE_DEPS masa_dds_idl PkgConfig::LIBCRYPTO ${CMAKE_DL_LIBS})

@@ -24,6 +24,10 @@ masa_test(dds_ros2_probe_test SOURCES dds_ros2_probe_test.cpp DEPS nlohmann_json
 target_include_directories(dds_ros2_probe_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/live")
 target_compile_definitions(dds_ros2_probe_test PRIVATE MASA_TEST_HOST="$<TARGET_FILE:masa_test_host>" ROS2_PROBE="$<TARGET_FILE:ros2_probe>")
 add_dependencies(dds_ros2_probe_test masa_test_host ros2_probe)
+masa_test(dds_security_test SOURCES dds_security_test.cpp DEPS masa::dds LABELS integration TIMEOUT 120)
+target_include_directories(dds_security_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/live")
+target_compile_definitions(dds_security_test PRIVATE MASA_TEST_HOST="$<TARGET_FILE:masa_test_host>" ROS2_PROBE="$<TARGET_FILE:ros2_probe>")
+add_dependencies(dds_security_test masa_test_host ros2_probe)
 # The unit test reads idlc's C types of the transport itself.
 target_include_directories(dds_unit_test PRIVATE "${CMAKE_BINARY_DIR}/runtime/dds")
 add_dependencies(dds_unit_test masa_dds_idl_generate)

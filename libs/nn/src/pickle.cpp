@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <map>
+#include <unordered_map>
 
 namespace masa::nn::pickle {
 
@@ -14,10 +15,36 @@ const Value* Value::find(std::string_view key) const {
 namespace {
 using K = Value::Kind;
 
+// Every value one load() makes, so that it can unlink them: a hostile pickle can build a list
+// that holds itself (memo, then APPEND), a cycle of shared_ptrs that would never be freed.
+thread_local std::vector<Ref>* tl_made = nullptr;
+
 Ref make(K k) {
   auto v = std::make_shared<Value>();
   v->kind = k;
+  if (tl_made != nullptr) tl_made->push_back(v);
   return v;
+}
+
+void unlink(Value& v) {
+  v.items.clear();
+  v.dict.clear();
+  v.storage.reset();
+}
+
+// Depth-first over items, dict and storage; false when a value is reached again on its own path.
+bool acyclic(const Value* v, std::unordered_map<const Value*, int>& state, int depth = 0) {
+  if (v == nullptr) return true;
+  if (depth > 10000) throw PickleError("the pickle nests more than 10000 levels deep");
+  int& s = state[v];
+  if (s == 1) return false;  // on the current path: a cycle
+  if (s == 2) return true;   // shared, already checked
+  s = 1;
+  bool ok = acyclic(v->storage.get(), state, depth + 1);
+  for (const auto& x : v->items) ok = ok && acyclic(x.get(), state, depth + 1);
+  for (const auto& [k, x] : v->dict) ok = ok && acyclic(k.get(), state, depth + 1) && acyclic(x.get(), state, depth + 1);
+  state[v] = 2;
+  return ok;
 }
 
 std::vector<int64_t> int_tuple(const Ref& v, const char* what) {
@@ -291,7 +318,37 @@ class Reader {
 }  // namespace
 
 Ref load(std::string_view data, size_t& pos, const PersistentLoad& persistent_load) {
-  return Reader(data, pos, persistent_load).run();
+  std::vector<Ref> made;
+  std::vector<Ref>* outer = tl_made;
+  tl_made = &made;
+  struct Restore {
+    std::vector<Ref>*& slot;
+    std::vector<Ref>* value;
+    ~Restore() { slot = value; }
+  } restore{tl_made, outer};
+  Ref result;
+  try {
+    result = Reader(data, pos, persistent_load).run();
+  } catch (...) {
+    for (auto& v : made) unlink(*v);
+    throw;
+  }
+  std::unordered_map<const Value*, int> state;
+  bool ok = false;
+  try {
+    ok = acyclic(result.get(), state);
+  } catch (...) {
+    for (auto& v : made) unlink(*v);
+    throw;
+  }
+  if (!ok) {
+    for (auto& v : made) unlink(*v);
+    throw PickleError("the pickle holds a structure that contains itself");
+  }
+  // What the result does not reach (left on the stack or in the memo) may still hold cycles.
+  for (auto& v : made)
+    if (state.count(v.get()) == 0) unlink(*v);
+  return result;
 }
 
 }  // namespace masa::nn::pickle

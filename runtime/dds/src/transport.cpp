@@ -1,8 +1,10 @@
 #include "masa/dds/transport.hpp"
 
+#include <cstdlib>
 #include <stdexcept>
 
 #include "masa/dds/ros_names.hpp"
+#include "masa/dds/security.hpp"
 
 namespace masa::dds {
 namespace {
@@ -29,8 +31,28 @@ DdsTransport::DdsTransport(TransportOptions options) : options_(options) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
-  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_), nullptr, nullptr);
-  if (participant_ < 0) throw dds_error("cannot create a participant on domain " + std::to_string(domain_), participant_);
+  security_dir_ = options_.security_dir;
+  if (security_dir_.empty()) {
+    if (const char* env = std::getenv("MASA_DDS_SECURITY"); env != nullptr) security_dir_ = env;
+  }
+  dds_qos_t* qos = nullptr;
+  if (!security_dir_.empty()) {
+    qos = dds_create_qos();
+    try {
+      set_security_properties(qos, security_dir_);
+    } catch (...) {
+      dds_delete_qos(qos);
+      throw;
+    }
+  }
+  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_), qos, nullptr);
+  if (qos != nullptr) dds_delete_qos(qos);
+  if (participant_ < 0) {
+    throw dds_error("cannot create a participant on domain " + std::to_string(domain_) +
+                        (security_dir_.empty() ? "" : " with the keystore " + security_dir_ +
+                                                          " (its certificates or signed documents were refused)"),
+                    participant_);
+  }
   waitset_ = dds_create_waitset(participant_);
   stop_guard_ = dds_create_guardcondition(participant_);
   if (waitset_ < 0 || stop_guard_ < 0) throw std::runtime_error("DDS: cannot create the reader waitset");

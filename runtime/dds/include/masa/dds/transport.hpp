@@ -26,6 +26,9 @@ namespace masa::dds {
 struct TransportOptions {
   int domain = -1;               // -1: ROS_DOMAIN_ID (0 when unset)
   bool type_information = true;  // false: register types as a ROS 2 middleware does
+  // A keystore (masa keystore DIR; masa/dds/security.hpp): the participant authenticates, is
+  // access-controlled and encrypts. Empty: the environment's MASA_DDS_SECURITY, else none.
+  std::string security_dir;
 };
 
 struct ReaderCounters {
@@ -44,6 +47,7 @@ class DdsTransport {
   DdsTransport& operator=(const DdsTransport&) = delete;
 
   int domain() const { return domain_; }
+  bool secure() const { return !security_dir_.empty(); }
   // Throws std::runtime_error when the type has no DDS mapping or DDS refuses the entity.
   int add_writer(const std::string& ros_topic, const std::string& ros_type);
   int add_reader(const std::string& ros_topic, const std::string& ros_type, Receive on_message);
@@ -87,6 +91,7 @@ class DdsTransport {
   void take_all(Reader& r);
 
   TransportOptions options_;
+  std::string security_dir_;
   int domain_ = 0;
   dds_entity_t participant_ = 0;
   dds_entity_t waitset_ = 0;
