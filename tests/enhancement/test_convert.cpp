@@ -136,6 +136,23 @@ TEST(TorchCheckpoint, AZipEntryThatClaimsTooMuchIsRefusedBeforeAllocating) {
   EXPECT_THAT(convert_error(bad), HasSubstr(bad.string()));
 }
 
+// Found by fuzz/fuzz_torch_checkpoint (LeakSanitizer): a list appended to itself through the memo
+// was a cycle of shared pointers, never freed. It is refused, and too deep a nesting too.
+TEST(TorchCheckpoint, ASelfReferencingOrTooDeepPickleIsRefused) {
+  const auto cyclic = tmp("cyclic.th");
+  {
+    std::ofstream f(cyclic, std::ios::binary);
+    f << std::string("\x80\x02]q\x00" "h\x00" "a.", 9);  // PROTO 2, [], memo 0, get 0, APPEND, STOP
+  }
+  EXPECT_THAT(convert_error(cyclic), HasSubstr("a structure that contains itself"));
+  const auto deep = tmp("deep.th");
+  {
+    std::ofstream f(deep, std::ios::binary);
+    f << "\x80\x02" << std::string(20000, ']') << std::string(19999, 'a') << '.';
+  }
+  EXPECT_THAT(convert_error(deep), HasSubstr("nests more than 10000 levels deep"));
+}
+
 TEST(TorchCheckpoint, NotACheckpointAndMissingTensor) {
   std::ofstream(tmp("junk.th")) << "hello world";
   EXPECT_THAT(convert_error(tmp("junk.th")), HasSubstr("neither a zip-format nor a legacy torch checkpoint"));
