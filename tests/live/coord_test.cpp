@@ -143,12 +143,15 @@ TEST_F(Coord, KilledCoordinatorLeavesNoOrphan) {
 }
 
 // --dashboard: the coordinator's page shows the agents' topics and, per agent process, the
-// statistics each publishes on /masa/stats (timing, xruns).
-TEST(CoordDashboard, ShowsTheAgentsTopicsAndEachProcessesStatistics) {
+// statistics each publishes on /masa/stats (timing, xruns). With --secure every agent and the
+// dashboard are participants of one keystore: the same page, over DDS Security.
+static void dashboard_shows_the_set(const std::vector<std::string>& extra) {
   masa::testing::use_loopback_dds();
   const std::string control = ::testing::TempDir() + "/coord-dash-" + std::to_string(getpid()) + ".fifo";
-  Child coord({kHost, "coord", std::string(MASA_SOURCE_DIR) + "/tests/live/sets/Messages.yaml", "--no-jack", "--dashboard",
-               "--dashboard-port", "0", "--control", control});
+  std::vector<std::string> argv{kHost, "coord", std::string(MASA_SOURCE_DIR) + "/tests/live/sets/Messages.yaml", "--no-jack",
+                                "--dashboard", "--dashboard-port", "0", "--control", control};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  Child coord(argv);
   std::string line;
   const auto m = wait_line(coord, "\\[coord\\] dashboard: http://127\\.0\\.0\\.1:([0-9]+)/", 30, line);
   ASSERT_FALSE(m.empty()) << coord.read_rest(1);
@@ -169,6 +172,17 @@ TEST(CoordDashboard, ShowsTheAgentsTopicsAndEachProcessesStatistics) {
   EXPECT_TRUE(has("\"process\":\"test_doa_sink\"")) << stream.substr(0, 800);
   EXPECT_TRUE(has("\"name\":\"test_doa_sink\"")) << stream.substr(0, 800);
   EXPECT_TRUE(has("\"xruns\":0")) << stream.substr(0, 800);
+}
+
+TEST(CoordDashboard, ShowsTheAgentsTopicsAndEachProcessesStatistics) { dashboard_shows_the_set({}); }
+
+TEST(CoordDashboard, ShowsTheSameOverDdsSecurity) {
+  const std::string keys = ::testing::TempDir() + "/coord-keys-" + std::to_string(getpid());
+  std::filesystem::remove_all(keys);
+  Child make({kHost, "keystore", keys});
+  ASSERT_EQ(make.wait(30), 0) << make.read_rest(1);
+  dashboard_shows_the_set({"--secure", keys});
+  std::filesystem::remove_all(keys);
 }
 
 // --tmux: one pane per agent (on a private tmux server), titled with the agent's name and
@@ -361,5 +375,13 @@ TEST(CoordCli, BadInput) {
   {
     Child c({kHost, "coord", "restart"});
     EXPECT_EQ(c.wait(20), 2);
+  }
+  {
+    Child c({kHost, "coord", kSet, "--secure", "/nonexistent/keys"});
+    EXPECT_EQ(c.wait(20), 1);
+    EXPECT_NE(c.read_rest(1).find("--secure: DDS security: /nonexistent/keys/ca.pem is missing (make a keystore with: masa "
+                                  "keystore DIR)"),
+              std::string::npos)
+        << c.output();
   }
 }
