@@ -17,14 +17,7 @@ using namespace masa;
 
 namespace {
 
-bool wait_until(const std::function<bool()>& f, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    if (f()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return f();
-}
+using masa::testing::wait_until;
 
 class DdsLoopback : public ::testing::Test {
  protected:

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include "demucs_test_files.hpp"
 #include "masa/enhancement/demucs.hpp"
 #include "masa/enhancement/sinc_resampler.hpp"
 
@@ -14,33 +15,11 @@ using enhancement::DemucsConfig;
 using ::testing::HasSubstr;
 
 namespace {
-DemucsConfig small(int H = 8, int L = 4, int R = 1) {
-  DemucsConfig c;
-  c.hidden = H;
-  c.depth = L;
-  c.resample = R;
-  return c;
-}
-
-std::filesystem::path tmp(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("masa_enh_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d / name;
-}
-
-std::vector<float> noise(int n, uint32_t seed, float scale = 0.2f) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<float> g(0.0f, scale);
-  std::vector<float> x(static_cast<size_t>(n));
-  for (auto& v : x) v = g(rng);
-  return x;
-}
-
+DemucsConfig small(int H = 8, int L = 4, int R = 1) { return test::demucs_config(H, L, R); }
+std::filesystem::path tmp(const std::string& name) { return test::enhancement_scratch(name); }
+using test::noise;
 nn::SafeTensors random_file(const DemucsConfig& c, const std::string& arch, const std::string& name) {
-  auto meta = c.to_metadata();
-  meta["architecture"] = arch;
-  nn::write_safetensors(tmp(name), enhancement::demucs_random_state(c, arch, 42), meta);
-  return nn::SafeTensors::load(tmp(name));
+  return test::random_demucs_file(c, arch, name);
 }
 }  // namespace
 

@@ -22,6 +22,18 @@ std::string config_error(test::Harness& h) {
 
 msg::JackAudio message(const float* x, size_t n, int64_t clock) { return test::audio_message(x, n, clock); }
 
+// n_msgs /jackaudiostereo messages of 1024 [target, interference] frames.
+void deliver_stereo(test::Harness& h, const std::vector<float>& t, const std::vector<float>& q, int n_msgs) {
+  std::vector<float> inter(2048);
+  for (int k = 0; k < n_msgs; ++k) {
+    for (int i = 0; i < 1024; ++i) {
+      inter[2 * i] = t[1024 * k + i];
+      inter[2 * i + 1] = q[1024 * k + i];
+    }
+    h.deliver(message(inter.data(), 2048, 3 * 1024 * k));
+  }
+}
+
 // What the agent must produce: per block the running-power normalisation, one offline pass, and
 // the scale restored.
 std::vector<float> expected_output(const enhancement::DemucsWeights* w, const enhancement::DemucsMixWeights* mw,
@@ -137,14 +149,7 @@ TEST(DemucsMixAgent, EnhancesTheTargetWithTheInterference) {
   h.configure();
   const int n_msgs = 8;
   const auto t = test::test_signal(1024 * n_msgs, 3), q = test::test_signal(1024 * n_msgs, 4);
-  std::vector<float> inter(2048);
-  for (int k = 0; k < n_msgs; ++k) {
-    for (int i = 0; i < 1024; ++i) {
-      inter[2 * i] = t[1024 * k + i];
-      inter[2 * i + 1] = q[1024 * k + i];
-    }
-    h.deliver(message(inter.data(), 2048, 3 * 1024 * k));
-  }
+  deliver_stereo(h, t, q, n_msgs);
   ASSERT_EQ(h.sink.count, static_cast<size_t>(n_msgs - 2));
   const auto st = nn::SafeTensors::load(path);
   const auto w = enhancement::DemucsMixWeights::load(st);
@@ -230,14 +235,7 @@ TEST(DemucsMixAgent, StreamsTheTargetWithTheInterference) {
   h.configure();
   const int n_msgs = 8;
   const auto t = test::test_signal(1024 * n_msgs, 3), q = test::test_signal(1024 * n_msgs, 4);
-  std::vector<float> inter(2048);
-  for (int k = 0; k < n_msgs; ++k) {
-    for (int i = 0; i < 1024; ++i) {
-      inter[2 * i] = t[1024 * k + i];
-      inter[2 * i + 1] = q[1024 * k + i];
-    }
-    h.deliver(message(inter.data(), 2048, 3 * 1024 * k));
-  }
+  deliver_stereo(h, t, q, n_msgs);
   const auto st = nn::SafeTensors::load(path);
   const auto w = enhancement::DemucsMixWeights::load(st);
   enhancement::DemucsMixStream ref_stream;

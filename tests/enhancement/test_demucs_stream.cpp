@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 
+#include "demucs_test_files.hpp"
 #include "masa/enhancement/demucs.hpp"
 #include "masa/enhancement/demucs_stream.hpp"
 #include "masa/enhancement/sinc_resampler.hpp"
@@ -17,34 +18,10 @@ using enhancement::DemucsConfig;
 using ::testing::HasSubstr;
 
 namespace {
-DemucsConfig config(int H, int L, int R, bool normalize) {
-  DemucsConfig c;
-  c.hidden = H;
-  c.depth = L;
-  c.resample = R;
-  c.normalize = normalize;
-  return c;
-}
-
-std::filesystem::path tmp(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("masa_enh_stream_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d / name;
-}
-
-std::vector<float> noise(size_t n, uint32_t seed, float scale = 0.2f) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<float> g(0.0f, scale);
-  std::vector<float> x(n);
-  for (auto& v : x) v = g(rng);
-  return x;
-}
-
+DemucsConfig config(int H, int L, int R, bool normalize) { return test::demucs_config(H, L, R, normalize); }
+using test::noise;
 nn::SafeTensors random_file(const DemucsConfig& c, const std::string& arch, const std::string& name) {
-  auto meta = c.to_metadata();
-  meta["architecture"] = arch;
-  nn::write_safetensors(tmp(name), enhancement::demucs_random_state(c, arch, 7), meta);
-  return nn::SafeTensors::load(tmp(name));
+  return test::random_demucs_file(c, arch, "stream_" + name, 7);
 }
 
 // The stream run over x in chunks whose sizes cycle through `chunks`.

@@ -10,6 +10,7 @@
 #include <jack/jack.h>
 
 #include <chrono>
+#include <functional>
 #include <cstdlib>
 #include <string>
 #include <thread>
@@ -27,6 +28,17 @@ inline void use_loopback_dds() {
          "</Domain></CycloneDDS>",
          1);
   setenv("ROS_DOMAIN_ID", std::to_string(1 + getpid() % 200).c_str(), 1);
+}
+
+// Polls f until it holds or `seconds` pass (for states another process or thread reaches,
+// such as a DDS match); returns its last value.
+inline bool wait_until(const std::function<bool()>& f, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (f()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return f();
 }
 
 class Child {
