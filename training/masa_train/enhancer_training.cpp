@@ -215,9 +215,9 @@ EnhancerTrainingResult train_enhancer(const EnhancerTrainingOptions& o, const Pr
     // Checkpoints from before the patience rule lack it: count from the resume.
     best_wall_s = st.value("best_wall_s", st.at("wall_s").get<double>());
     r.best_validation = st.value("best_validation", nlohmann::json{});
-    const double had = set_learning_rate(optimizer, o.learning_rate);
-    std::printf("resuming %s at step %lld, learning rate %g (the checkpoint's: %g)\n", o.out.c_str(),
-                static_cast<long long>(r.steps), o.learning_rate, had);
+    set_learning_rate(optimizer, o.learning_rate);
+    std::printf("resuming %s at step %lld, learning rate %g\n", o.out.c_str(), static_cast<long long>(r.steps),
+                o.learning_rate);
     run.log({{"step", r.steps}, {"resume", true}, {"learning_rate", o.learning_rate}, {"wall_s", earlier_s}});
   }
   WallClock clock(earlier_s);

@@ -32,15 +32,9 @@ struct RunBudget {
 };
 
 // The rate is the run's choice, not the checkpoint's: a resumed run trains at --lr (a lower rate
-// continues a run whose validation has plateaued). Returns the rate the optimiser had.
-inline double set_learning_rate(torch::optim::Adam& optimizer, double lr) {
-  double before = lr;
-  for (auto& g : optimizer.param_groups()) {
-    auto& o = static_cast<torch::optim::AdamOptions&>(g.options());
-    before = o.lr();
-    o.lr(lr);
-  }
-  return before;
+// continues a run whose validation has plateaued), whatever the loaded optimiser state holds.
+inline void set_learning_rate(torch::optim::Adam& optimizer, double lr) {
+  for (auto& g : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
 }
 
 // out/checkpoint/{model.pt, optimizer.pt, state.json}; out/log.jsonl; out/best.safetensors.
