@@ -16,6 +16,7 @@ build="${MASA_FUZZ_BUILD:-build-fuzz}"
 seed_flag=()
 [ -n "${MASA_FUZZ_SEED:-}" ] && seed_flag=(-seed="$MASA_FUZZ_SEED")
 command -v clang++ >/dev/null || { echo "fuzz: clang++ not found (scripts/setup.sh installs clang)" >&2; exit 2; }
+# Both compilers are clang (the DDS types are C): the sanitizer flags are clang's.
 
 targets=("$@")
 if ((${#targets[@]} == 0)); then
@@ -25,7 +26,7 @@ if ((${#targets[@]} == 0)); then
   done
 fi
 
-CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMASA_FUZZ=ON -DMASA_BUILD_TESTS=OFF \
+CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMASA_FUZZ=ON -DMASA_BUILD_TESTS=OFF \
   -DMASA_BUILD_BENCHMARKS=OFF -DMASA_BUILD_TRAINING=OFF >/dev/null
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 

@@ -406,6 +406,14 @@ TEST(UrbanClassifier, TruncatedOrInconsistentModelsAreRefusedNotCrashed) {
   nan.replace(nan.rfind(':') + 1, 1, "x");
   e = with_text("nan", nan);
   EXPECT_NE(e.find("is not index:value"), std::string::npos) << e;
+  // Found by fuzz/fuzz_libsvm_model (LeakSanitizer): a header key given twice made libsvm leak
+  // the first array it allocated for it.
+  std::string twice = text;
+  const auto rho = twice.find("rho ");
+  ASSERT_NE(rho, std::string::npos);
+  twice.insert(rho, twice.substr(rho, twice.find('\n', rho) - rho + 1));
+  e = with_text("twice", twice);
+  EXPECT_NE(e.find("'rho' given twice"), std::string::npos) << e;
   // Every truncation point (whole file = the good model): an error, never a crash.
   int refused = 0;
   for (size_t cut = 0; cut + 1 < text.size(); cut += std::max<size_t>(1, text.size() / 400)) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -61,6 +62,7 @@ void check_libsvm_model_file(const std::filesystem::path& file) {
   long nr_class = -1, total_sv = -1;
   std::vector<long> nr_sv;
   bool have_rho = false, have_label = false, have_gamma = false;
+  std::set<std::string> seen;
   std::string line;
   for (;;) {
     if (!r.next(line)) r.fail("the file ends before the SV section");
@@ -68,6 +70,8 @@ void check_libsvm_model_file(const std::filesystem::path& file) {
     if (t.empty()) r.fail("empty header line");
     const std::string& key = t[0];
     if (key == "SV") break;
+    // libsvm allocates a header array each time its key appears, leaking the one before.
+    if (!seen.insert(key).second) r.fail("'" + key + "' given twice");
     auto count_of = [&](size_t n) {
       if (t.size() != n + 1) r.fail("'" + key + "' needs " + std::to_string(n) + " values, has " + std::to_string(t.size() - 1));
     };
