@@ -33,14 +33,16 @@ masa_fuzz_target(dds_sample DEPS masa::dds)
 masa_fuzz_target(scene_yaml DEPS masa_cli masa_agents)
 masa_fuzz_target(run_topics DEPS masa_cli masa_agents)
 
-# The smoke run CI does: each target 10 s under libFuzzer from a fresh corpus with a fixed seed
-# (repeatable), built with clang in a folder of its own. scripts/fuzz.sh runs the long ones.
+# The smoke run CI does: each library-level target 10 s under libFuzzer from a fresh corpus with
+# a fixed seed (repeatable), built with clang in a folder of its own. The two CLI targets
+# (scene_yaml, run_topics) would make it compile most of the project with clang; they are built
+# and replayed above, and fuzzed by scripts/fuzz.sh, which runs the long ones.
 if(NOT MASA_FUZZ)
   find_program(MASA_CLANGXX clang++)
   if(MASA_CLANGXX)
     set(smoke "${CMAKE_BINARY_DIR}/fuzz-smoke")
     add_test(NAME Fuzz.SmokeRunUnderLibFuzzer
-             COMMAND sh -c "rm -rf '${smoke}/corpus' '${smoke}/crashes' && '${PROJECT_SOURCE_DIR}/scripts/fuzz.sh' 10"
+             COMMAND sh -c "rm -rf '${smoke}/corpus' '${smoke}/crashes' && '${PROJECT_SOURCE_DIR}/scripts/fuzz.sh' 10 safetensors torch_checkpoint set_yaml array_yaml libsvm_model dds_sample"
              WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
     set_tests_properties(Fuzz.SmokeRunUnderLibFuzzer PROPERTIES LABELS slow TIMEOUT 900 RUN_SERIAL TRUE
                          ENVIRONMENT "MASA_FUZZ_BUILD=${smoke};MASA_FUZZ_SEED=1")

@@ -318,8 +318,9 @@ class Coordinator {
     if (jack_ == nullptr) return;
     for (auto& a : agents_) {
       if (a.pid < 0 || !a.ready) continue;
-      const bool changed = save_ports(a.inputs, a.saved_in) | save_ports(a.outputs, a.saved_out);
-      if (changed) log_line("coord", "remembered the JACK connections of " + a.name + ": " + describe_connections(a));
+      const bool inputs_changed = save_ports(a.inputs, a.saved_in);
+      const bool outputs_changed = save_ports(a.outputs, a.saved_out);
+      if (inputs_changed || outputs_changed) log_line("coord", "remembered the JACK connections of " + a.name + ": " + describe_connections(a));
     }
   }
 
