@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the enhancers' evaluation figures of docs/results/models.md: every shipped enhancer
-# on the 24 held-out ru scenes (the engine, as the agents run it), the oracle-gain ceilings, and
-# the dry sweep of the lstmmask models. Writes models/*.evaluation.json and runs/enhancer-results/.
+# on the 24 held-out ru scenes (the engine, as the agents run it: streaming), the Demucs models
+# also in the reference's independent blocks, the oracle-gain ceilings, and the dry sweeps. Writes models/*.evaluation.json and runs/enhancer-results/.
 #   scripts/enhancer_results.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,6 +11,10 @@ out=runs/enhancer-results
 mkdir -p "$out"
 for m in lstmmask-small lstmmaskmix-small demucs-small demucsmix-small; do
   "$T" eval-enhancer --model "models/$m.safetensors" --scenes 24 --json "models/$m.evaluation.json"
+done
+for m in demucs-small demucsmix-small; do
+  "$T" eval-enhancer --model "models/$m.safetensors" --scenes 24 --independent-blocks --json "$out/$m-blocks.json"
+  "$T" eval-enhancer --model "models/$m.safetensors" --scenes 24 --dry 0.5 --json "$out/$m-dry-0.5.json"
 done
 for g in 1 10; do
   "$T" eval-enhancer --model models/lstmmask-small.safetensors --oracle-gain "$g" --scenes 24 --json "$out/oracle-gain-$g.json"

@@ -47,6 +47,7 @@ TEST_F(DdsSecurity, KeystoreHoldsSignedDocumentsAndRefusesToOverwrite) {
                         "permissions.xml", "permissions.p7s"})
     EXPECT_TRUE(fs::is_regular_file(keys / f)) << f;
   EXPECT_EQ(fs::status(keys / "identity.key").permissions() & fs::perms::group_read, fs::perms::none);
+  EXPECT_EQ(fs::status(keys).permissions() & (fs::perms::group_all | fs::perms::others_all), fs::perms::none);
   std::ifstream p7s(keys / "governance.p7s");
   const std::string text((std::istreambuf_iterator<char>(p7s)), {});
   EXPECT_THAT(text, HasSubstr("multipart/signed"));

@@ -225,6 +225,7 @@ void write_keystore(const fs::path& dir, const KeystoreOptions& o) {
   const fs::path tmp = dir.parent_path() / (dir.filename().string() + ".partial-" + std::to_string(getpid()));
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp);
+  fs::permissions(tmp, fs::perms::owner_all);  // the private keys never sit in a readable folder
   try {
     const Key ca_key = new_key(), id_key = new_key();
     const Cert ca = make_cert(ca_key.get(), "CN=MASA keystore CA,O=MASA", nullptr, ca_key.get(), true, o.valid_days, 1);
