@@ -17,7 +17,7 @@ size_t words(size_t bytes) { return (bytes + sizeof(std::max_align_t) - 1) / siz
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto& all = masa::dds::all_type_supports();
-  if (size < 1 || all.empty()) return 0;
+  if (size < 2 || all.empty()) return 0;  // a type byte and at least one byte of payload
   const masa::dds::TypeSupport* ts = all[data[0] % all.size()];
   const uint32_t* ops = ts->descriptor->m_ops;
   std::vector<char> cdr(data + 1, data + size);  // normalize works in place
