@@ -40,7 +40,10 @@ wait_for() {  # FILE PATTERN SECONDS
 
 echo "soak: scene"
 "$masa" sim --preset paper --out "$work/scene" -q
-jackd -r -d dummy -r 48000 -p 1024 -C 2 -P 2 >"$work/jackd.log" 2>&1 &
+# Realtime scheduling where the system allows it (as a deployment runs jackd), else none.
+rt_flag=-r
+chrt -f 1 true 2>/dev/null && rt_flag=-R
+jackd "$rt_flag" -d dummy -r 48000 -p 1024 -C 2 -P 2 >"$work/jackd.log" 2>&1 &
 pids+=($!)
 end=$((SECONDS + 10))
 until jack_lsp >/dev/null 2>&1; do
