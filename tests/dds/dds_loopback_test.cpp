@@ -28,7 +28,7 @@ class DdsLoopback : public ::testing::Test {
 
 TEST_F(DdsLoopback, ReaderWithoutTypeInformationReceivesThetaAndThetaEst) {
   dds::DdsTransport ours;  // with type information
-  dds::DdsTransport ros({-1, false});
+  dds::DdsTransport ros({.domain = -1, .type_information = false, .security_dir = {}});
   std::mutex m;
   std::vector<float> thetas;
   std::vector<msg::DOA> doas;
@@ -90,7 +90,7 @@ TEST_F(DdsLoopback, ReaderWithoutTypeInformationReceivesThetaAndThetaEst) {
 
 TEST_F(DdsLoopback, MalformedSamplesAreDroppedAndCounted) {
   dds::DdsTransport sender;
-  dds::DdsTransport receiver({-1, false});
+  dds::DdsTransport receiver({.domain = -1, .type_information = false, .security_dir = {}});
   std::atomic<int> got{0};
   const int r = receiver.add_reader("/theta_est", msg::DOA::kRosType, [&](const void*) { ++got; });
   const int rt = receiver.add_reader("/theta", msg::Float32::kRosType, [&](const void*) { ++got; });
