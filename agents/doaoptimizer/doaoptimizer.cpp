@@ -39,6 +39,11 @@ class DoaOptimizerAgent : public rt::Agent {
     d.param("initial_doa", &initial_doa_, "start direction; 1000 = unset: wait for the first DOA of soundloc")
         .unit("deg")
         .range(-180.0, kUnsetDoa);
+    d.param("waiting_doa", &waiting_doa_,
+            "steering published from the start, and every wait_for_qual, until soundloc gives a DOA the intake accepts "
+            "(set it to the beamformer's initial_doa); 1000 = publish nothing while waiting")
+        .unit("deg")
+        .range(-180.0, kUnsetDoa);
     d.param("reset_windows", &p_.optimizer.reset_windows, "i_ncm: windows without a better quality before resetting to the best DOA")
         .range(1, 1000);
     d.param("history_length", &p_.optimizer.history_length, "length of θ_hist: warm-up windows after a reset, and the σ_hist window")
@@ -57,6 +62,8 @@ class DoaOptimizerAgent : public rt::Agent {
     quality_early_ = &d.counter("quality_before_doa", "quality samples ignored because no DOA was known yet");
     est_nan_ = &d.counter("theta_est_non_finite", "θ_est entries ignored because the DOA or confidence was NaN or infinite");
     est_rejected_ = &d.counter("theta_est_rejected", "θ_est messages with no entry in front (first) or near and confident enough");
+    waiting_ = &d.counter("waiting_periods",
+                          "wait_for_qual periods that sent waiting_doa because no soundloc DOA was accepted yet (time waited)");
     resets_ = &d.counter("resets", "resets to the best DOA");
     excitements_ = &d.counter("excitements", "bored → excited transitions (θ_est moved)");
     timer_ = &d.timer("republish", "sends the last θ_corr again when no window closed for wait_for_qual", p_.window_s,
@@ -70,8 +77,14 @@ class DoaOptimizerAgent : public rt::Agent {
     }
     type_ = quality_type_ == "sdr" ? Type::Sdr : Type::Stoi;
     p_.optimizer.q_max = doaopt::quality_max(type_);
+    if (waiting_doa_ != kUnsetDoa && !(waiting_doa_ >= -180.0 && waiting_doa_ <= 180.0)) {
+      throw rt::ConfigError("parameter waiting_doa (" + std::to_string(waiting_doa_) +
+                            ") must be in [-180, 180] degrees, or 1000 to publish nothing while waiting");
+    }
     p_.initial_doa.reset();
     if (initial_doa_ != kUnsetDoa) p_.initial_doa = initial_doa_;
+    p_.waiting_doa.reset();
+    if (waiting_doa_ != kUnsetDoa) p_.waiting_doa = waiting_doa_;
     try {
       corrector_.configure(p_);
     } catch (const std::invalid_argument& e) {
@@ -87,7 +100,7 @@ class DoaOptimizerAgent : public rt::Agent {
   }
 
   void process(const rt::Block& b) override {
-    // initial_doa: the first θ_corr goes out in the first block.
+    // initial_doa or waiting_doa: the first θ goes out in the first block.
     if (pending_start_) {
       emit(pending_start_, b.start);
       pending_start_.reset();
@@ -129,17 +142,20 @@ class DoaOptimizerAgent : public rt::Agent {
     follow(quality_early_, c.quality_before_doa, synced_.quality_early);
     follow(est_nan_, c.estimates_non_finite, synced_.est_nan);
     follow(est_rejected_, c.estimates_rejected, synced_.est_rejected);
+    follow(waiting_, c.waiting, synced_.waiting);
     follow(resets_, static_cast<uint64_t>(s.resets), synced_.resets);
     follow(excitements_, static_cast<uint64_t>(s.excitements), synced_.excitements);
   }
 
   struct Synced {
-    uint64_t windows = 0, quality_nan = 0, quality_early = 0, est_nan = 0, est_rejected = 0, resets = 0, excitements = 0;
+    uint64_t windows = 0, quality_nan = 0, quality_early = 0, est_nan = 0, est_rejected = 0, waiting = 0, resets = 0,
+             excitements = 0;
   };
 
   doaopt::CorrectorParams p_;
   std::string quality_type_ = "sdr";
   double initial_doa_ = kUnsetDoa;
+  double waiting_doa_ = 0.0;
   Type type_ = Type::Sdr;
   doaopt::DoaCorrector corrector_;
   std::optional<double> pending_start_;
@@ -147,7 +163,7 @@ class DoaOptimizerAgent : public rt::Agent {
   rt::Publisher<msg::Float32>* theta_pub_ = nullptr;
   rt::Timer* timer_ = nullptr;
   rt::Counter *windows_ = nullptr, *quality_nan_ = nullptr, *quality_early_ = nullptr, *est_nan_ = nullptr,
-              *est_rejected_ = nullptr, *resets_ = nullptr, *excitements_ = nullptr;
+              *est_rejected_ = nullptr, *waiting_ = nullptr, *resets_ = nullptr, *excitements_ = nullptr;
 };
 
 }  // namespace masa::agents

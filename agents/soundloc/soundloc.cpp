@@ -36,12 +36,15 @@ class SoundLoc : public rt::Agent {
             "how far the pairs may disagree with the fused DOA: each pair's delay error, as the turn causing it at broadside")
         .unit("deg")
         .range(0.5, 90.0);
-    d.param("near_field", &p_.near_field.enabled,
-            "fit azimuth and range to the pairs' delays (spherical wave), so the azimuth is the one seen from the array "
-            "origin; off: far-field fit (the direction from the array's centre)");
-    d.param("range_prior", &p_.near_field.prior_range_m, "near field: the source range the fit leans to when the delays say little")
+    d.param("near_field", &p_.fit.near_field,
+            "refine the azimuth for the curvature of a source assumed_range away (spherical wave); off: far-field fit");
+    d.param("assumed_range", &p_.fit.range_m, "near field: the source range the refinement assumes (3 mics cannot measure it)")
         .unit("m")
         .range(0.3, 100.0);
+    d.param("max_elevation", &p_.fit.max_elevation_deg,
+            "largest talker elevation above or below the array plane that the fit allows (more shows as disagreement)")
+        .unit("deg")
+        .range(0.0, 80.0);
     d.param("mask_range", &p_.mask_range_bins, "half-width of the notch around each /doafrequencies entry (1 bin = 23.4 Hz)")
         .unit("bins")
         .range(0, 64);

@@ -142,7 +142,7 @@ sim::SourceSpec parse_source(const Ctx& c, const YAML::Node& n, const std::strin
   if (n["voice"]) s.voice = c.text(n["voice"], field + ".voice");
   if (!n["azimuth"]) c.fail(n, field + ".azimuth", "missing (degrees, or [[t, degrees], ...])");
   s.azimuth = parse_azimuth(c, n["azimuth"], field + ".azimuth");
-  if (!n["distance"]) c.fail(n, field + ".distance", "missing (metres from the array origin)");
+  if (!n["distance"]) c.fail(n, field + ".distance", "missing (horizontal metres from the array centre)");
   s.distance = c.number(n["distance"], field + ".distance");
   if (n["height"]) s.height = c.number(n["height"], field + ".height");
   if (n["level_db"]) s.level_db = c.number(n["level_db"], field + ".level_db");
@@ -300,7 +300,7 @@ sim::SceneSpec parse_scene_spec(const std::string& text, const std::string& sour
       const auto p = c.numbers(root["array_position"], "array_position", 3);
       s.array_position = {p[0], p[1], p[2]};
     } else {
-      c.fail(root, "array_position", "missing ([x, y, z] of the array origin in room coordinates, metres)");
+      c.fail(root, "array_position", "missing ([x, y, z] of the array centre in room coordinates, metres)");
     }
     if (root["array_yaw_deg"]) s.array_yaw_deg = c.number(root["array_yaw_deg"], "array_yaw_deg");
     const YAML::Node room = root["room"];
@@ -417,6 +417,7 @@ nlohmann::json scene_truth(const sim::RenderedScene& r) {
   j["array"] = {{"name", s.array.name}, {"speed_of_sound", s.array.speed_of_sound}, {"mics", nlohmann::json::array()}};
   for (const auto& m : s.array.mics) j["array"]["mics"].push_back({m.x, m.y, m.z});
   j["array_position"] = vec(s.array_position);
+  j["directions_from"] = "array_centre";
   j["array_yaw_deg"] = s.array_yaw_deg;
   j["mic_positions"] = nlohmann::json::array();
   for (const auto& m : r.mic_positions) j["mic_positions"].push_back(vec(m));

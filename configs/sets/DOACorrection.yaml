@@ -8,7 +8,7 @@ agents:
   - name: freqselect
     params: {time_between_predictions: 0.5}
   - name: doaoptimizer
-    params: {eta: 0.3, wait_for_qual: 1.5, merge_doas: true, quality_type: stoi, opt_correction: true}
+    params: {eta: 0.3, wait_for_qual: 1.5, merge_doas: true, quality_type: stoi, opt_correction: true, waiting_doa: 15.0}
   - name: beamformphase
     params: {min_phase: 20.0, mag_mult: 0.1, mag_threshold: 0.0001, initial_doa: 15.0}
   - name: lstmmask

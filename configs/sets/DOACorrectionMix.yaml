@@ -7,7 +7,7 @@ agents:
   - name: soundloc
     params: {max_sources: 3}
   - name: doaoptimizer
-    params: {eta: 0.3, wait_for_qual: 1.5, merge_doas: true, quality_type: stoi, opt_correction: true}
+    params: {eta: 0.3, wait_for_qual: 1.5, merge_doas: true, quality_type: stoi, opt_correction: true, waiting_doa: 15.0}
   - name: beamformphasemix
     params: {min_phase: 20.0, mag_mult: 0.1, mag_threshold: 0.0001, initial_doa: 15.0}
   - name: lstmmaskmix

@@ -95,6 +95,41 @@ TEST(DoaCorrector, InitialDoaStartsAtOnce) {
   }
 }
 
+TEST(DoaCorrector, WaitingDoaGoesOutUntilTheFirstAcceptedDoaAndTheWaitIsMeasured) {
+  DoaCorrector corr;
+  CorrectorParams p;
+  p.waiting_doa = 15.0;
+  corr.configure(p);
+  auto t = corr.reset(1.0);
+  ASSERT_TRUE(t);
+  EXPECT_DOUBLE_EQ(*t, 15.0);
+  EXPECT_FALSE(corr.started());
+  // Every tick while waiting sends it again; an estimate behind the array changes nothing.
+  float behind[1] = {120.0f}, c[1] = {9.0f};
+  EXPECT_FALSE(corr.on_estimates(behind, c, 2.0));
+  for (double now : {2.5, 4.0, 5.5}) {
+    auto r = corr.tick(now);
+    ASSERT_TRUE(r);
+    EXPECT_DOUBLE_EQ(*r, 15.0);
+  }
+  EXPECT_EQ(corr.counters().waiting, 3u);
+  EXPECT_DOUBLE_EQ(corr.waited_s(6.0), 5.0);
+  float front[1] = {-8.0f};
+  auto first = corr.on_estimates(front, c, 6.5);
+  ASSERT_TRUE(first);
+  EXPECT_FLOAT_EQ(*first, -8.0f);
+  EXPECT_DOUBLE_EQ(corr.waited_s(100.0), 5.5);
+  EXPECT_FALSE(corr.tick(7.0));  // published since the last tick
+  EXPECT_EQ(corr.counters().waiting, 3u);
+  p.waiting_doa = -190.0;
+  try {
+    corr.configure(p);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("waiting_doa"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ClosedLoop, GetsExcitedWhenThetaEstJumpsAboutAndCalmsDownAgain) {
   // soundloc is 10° off (truth 0°): the merge first holds θ_corr near θ_est, boredom sets in.
   // From 80 s to 95 s soundloc jumps between 10° either side of the steered direction (two

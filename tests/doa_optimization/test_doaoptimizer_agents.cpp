@@ -122,7 +122,8 @@ agents:
   run_seconds(exec, 120.0);
   auto& land = agent_of<QualityLandscape>(g, "land");
   ASSERT_GT(land.thetas.size(), 70u);
-  EXPECT_FLOAT_EQ(land.thetas.front(), 12.0f);
+  EXPECT_FLOAT_EQ(land.thetas[0], 0.0f);  // the waiting steering (default 0°) in the first block
+  EXPECT_FLOAT_EQ(land.thetas[1], 12.0f);
   EXPECT_LT(rms_last_3_4(land.thetas, 0.0), 5.0);
   EXPECT_GT(counter(g, "opt", "windows"), 70u);
   EXPECT_EQ(counter(g, "opt", "quality_non_finite"), 0u);
@@ -155,8 +156,8 @@ agents:
     run_seconds(exec, 30.0);
     auto& land = agent_of<QualityLandscape>(g, "land");
     EXPECT_EQ(counter(g, "opt", "windows"), 0u);
-    EXPECT_GE(land.thetas.size(), 19u);
-    for (float th : land.thetas) EXPECT_FLOAT_EQ(th, -15.0f);
+    EXPECT_GE(land.thetas.size(), 20u);
+    for (size_t k = 1; k < land.thetas.size(); ++k) EXPECT_FLOAT_EQ(land.thetas[k], -15.0f);
   }
 }
 
@@ -171,11 +172,12 @@ agents:
   exec.start({});
   run_seconds(exec, 20.0);
   auto& rec = agent_of<QualityLandscape>(g, "rec");
-  ASSERT_GE(rec.thetas.size(), 19u);
-  for (float th : rec.thetas) EXPECT_FLOAT_EQ(th, 20.0f);
+  ASSERT_GE(rec.thetas.size(), 20u);
+  EXPECT_FLOAT_EQ(rec.thetas.front(), 0.0f);  // the waiting steering, until the first DOA
+  for (size_t k = 1; k < rec.thetas.size(); ++k) EXPECT_FLOAT_EQ(rec.thetas[k], 20.0f);
   // The republished θ comes every wait_for_qual (1 s = 46.875 blocks).
   const auto& at = rec.theta_samples;
-  for (size_t k = 2; k < at.size(); ++k) EXPECT_NEAR(static_cast<double>(at[k] - at[k - 1]), 48000.0, 1024.0);
+  for (size_t k = 3; k < at.size(); ++k) EXPECT_NEAR(static_cast<double>(at[k] - at[k - 1]), 48000.0, 1024.0);
 }
 
 TEST(DoaOptimizerAgent, InitialDoaStartsWithoutSoundloc) {
@@ -209,7 +211,8 @@ agents:
   run_seconds(exec, 15.0);
   EXPECT_GE(counter(g, "opt", "quality_non_finite"), 8u);
   EXPECT_EQ(counter(g, "opt", "windows"), 0u);
-  for (float th : land.thetas) EXPECT_FLOAT_EQ(th, 10.0f);
+  ASSERT_GE(land.thetas.size(), 2u);
+  for (size_t k = 1; k < land.thetas.size(); ++k) EXPECT_FLOAT_EQ(land.thetas[k], 10.0f);
   src.two = true;
   src.doa2 = std::numeric_limits<double>::quiet_NaN();
   src.confidence2 = 9.0;
@@ -218,18 +221,50 @@ agents:
   for (float th : land.thetas) EXPECT_TRUE(std::isfinite(th));
 }
 
-TEST(DoaOptimizerAgent, SoundlocBehindTheArrayIsNotAStart) {
+TEST(DoaOptimizerAgent, SoundlocBehindTheArrayIsNotAStartButTheWaitingSteeringGoesOut) {
+  // No DOA in front: the optimizer never starts, and the beamformer still gets /theta (the
+  // waiting steering) from the first block and every wait_for_qual, counted as waiting.
   Graph g = make_graph(R"(
 agents:
   - {name: src, type: test_doaopt_source, params: {doa: 100.0, rate: 5.0}}
-  - {name: opt, type: doaoptimizer, params: {quality_type: stoi}}
+  - {name: opt, type: doaoptimizer, params: {quality_type: stoi, waiting_doa: 15.0, wait_for_qual: 1.5}}
+  - {name: rec, type: test_doaopt_landscape}
+)");
+  auto& src = agent_of<DoaSource>(g, "src");
+  OfflineExecutor exec(g);
+  exec.start({});
+  run_seconds(exec, 6.0);
+  auto& rec = agent_of<QualityLandscape>(g, "rec");
+  ASSERT_GE(rec.thetas.size(), 4u);
+  EXPECT_LE(rec.theta_samples.front(), 2 * kBlockFrames);
+  for (float th : rec.thetas) EXPECT_FLOAT_EQ(th, 15.0f);
+  EXPECT_GE(counter(g, "opt", "theta_est_rejected"), 20u);
+  EXPECT_GE(counter(g, "opt", "waiting_periods"), 3u);
+  // A DOA in front ends the wait: the optimizer starts there.
+  src.doa = 20.0;
+  const size_t before = rec.thetas.size();
+  const uint64_t waited = counter(g, "opt", "waiting_periods");
+  run_seconds(exec, 3.0);
+  ASSERT_GT(rec.thetas.size(), before);
+  size_t k = before;
+  while (k < rec.thetas.size() && rec.thetas[k] == 15.0f) ++k;  // a tick may come before the DOA
+  ASSERT_LT(k, rec.thetas.size());
+  EXPECT_FLOAT_EQ(rec.thetas[k], 20.0f);
+  EXPECT_LE(counter(g, "opt", "waiting_periods"), waited + 1);
+}
+
+TEST(DoaOptimizerAgent, WaitingDoaUnsetPublishesNothingBeforeTheFirstDoa) {
+  Graph g = make_graph(R"(
+agents:
+  - {name: src, type: test_doaopt_source, params: {doa: 100.0, rate: 5.0}}
+  - {name: opt, type: doaoptimizer, params: {quality_type: stoi, waiting_doa: 1000.0}}
   - {name: rec, type: test_doaopt_landscape}
 )");
   OfflineExecutor exec(g);
   exec.start({});
   run_seconds(exec, 5.0);
   EXPECT_TRUE(agent_of<QualityLandscape>(g, "rec").thetas.empty());
-  EXPECT_GE(counter(g, "opt", "theta_est_rejected"), 20u);
+  EXPECT_EQ(counter(g, "opt", "waiting_periods"), 0u);
 }
 
 TEST(DoaOptimizerAgent, BadParametersNameTheParameter) {
@@ -240,6 +275,8 @@ TEST(DoaOptimizerAgent, BadParametersNameTheParameter) {
   EXPECT_NE(e2.find("quality_type"), std::string::npos) << e2;
   const std::string e3 = config_error("agents: [{name: opt, type: doaoptimizer, params: {eta: 0.0}}]\n");
   EXPECT_NE(e3.find("eta"), std::string::npos) << e3;
+  const std::string e5 = config_error("agents: [{name: opt, type: doaoptimizer, params: {waiting_doa: -200.0}}]\n");
+  EXPECT_NE(e5.find("waiting_doa"), std::string::npos) << e5;
   const std::string e4 = config_error("agents: [{name: d, type: doaoptimizer_dummy, params: {wait_for_qual: 0.0}}]\n");
   EXPECT_NE(e4.find("wait_for_qual"), std::string::npos) << e4;
 }

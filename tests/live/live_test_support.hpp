@@ -3,6 +3,9 @@
 // dummy server, loopback-only DDS settings. Header-only; used by tests/live and tests/dds.
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/file.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,6 +21,24 @@
 
 namespace masa::testing {
 
+// A DDS domain no other test process on this machine holds: the first free one of 1..200 from
+// a start drawn from the pid, held by an flock on /tmp/masa-test-dds-domain-N.lock for the
+// life of this process (pid % 200 alone let two concurrent tests share a domain).
+inline int reserve_dds_domain() {
+  static const int domain = [] {
+    for (int i = 0; i < 200; ++i) {
+      const int d = 1 + (static_cast<int>(getpid()) + i) % 200;
+      const std::string path = "/tmp/masa-test-dds-domain-" + std::to_string(d) + ".lock";
+      const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return d;  // fd stays open: the lock lives with us
+      ::close(fd);
+    }
+    return 1 + static_cast<int>(getpid()) % 200;
+  }();
+  return domain;
+}
+
 // DDS only on 127.0.0.1 (no multicast), and a domain of this test process's own so parallel
 // test runs do not meet. Children inherit the environment.
 inline void use_loopback_dds() {
@@ -27,7 +48,7 @@ inline void use_loopback_dds() {
          "<MaxAutoParticipantIndex>30</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
          "</Domain></CycloneDDS>",
          1);
-  setenv("ROS_DOMAIN_ID", std::to_string(1 + getpid() % 200).c_str(), 1);
+  setenv("ROS_DOMAIN_ID", std::to_string(reserve_dds_domain()).c_str(), 1);
 }
 
 // Polls f until it holds or `seconds` pass (for states another process or thread reaches,
@@ -167,8 +188,21 @@ class Child {
   std::string buffer_, all_;
 };
 
+// Whether this process may schedule a thread SCHED_FIFO (root, CAP_SYS_NICE or an rtprio limit).
+inline bool realtime_scheduling_allowed() {
+  bool ok = false;
+  std::thread([&ok] {
+    sched_param p{};
+    p.sched_priority = 1;
+    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+  }).join();
+  return ok;
+}
+
 // `jackd -d dummy -r 48000 -p 1024` on a private server name (JACK_DEFAULT_SERVER, set for this
-// process and its children); stopped by the destructor.
+// process and its children); stopped by the destructor. Real-time (-R) where the machine allows
+// it: then the server's and the clients' process threads run SCHED_FIFO and other work on a
+// 2-core machine does not make the dummy driver miss periods; else -r.
 class JackDummyServer {
  public:
   JackDummyServer() {
@@ -181,7 +215,8 @@ class JackDummyServer {
   ~JackDummyServer() { stop(); }
   // The server of the same name again (after stop()); true once a client can connect.
   bool start() {
-    server_.start({"jackd", "-r", "-d", "dummy", "-r", "48000", "-p", "1024", "-C", "3", "-P", "2"});
+    static const bool realtime = realtime_scheduling_allowed();
+    server_.start({"jackd", realtime ? "-R" : "-r", "-d", "dummy", "-r", "48000", "-p", "1024", "-C", "3", "-P", "2"});
     ready_ = false;
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     while (std::chrono::steady_clock::now() < end) {

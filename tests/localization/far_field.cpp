@@ -48,38 +48,43 @@ std::vector<float> tone_complex(double seconds, const std::vector<double>& freqs
 }
 
 namespace {
-// Delay (s) of mic m behind the origin: far field when distance_m <= 0.
-double delay_of(const ArrayGeometry& array, int m, double az_deg, double distance_m) {
+// Delay (s) of mic m behind the array centre: far field when distance_m <= 0; else a source
+// distance_m (horizontal) from the centre and height_m above it.
+double delay_of(const ArrayGeometry& array, int m, double az_deg, double distance_m, double height_m) {
   if (distance_m <= 0) return array.arrival_time(m, az_deg);
   const double a = deg_to_rad(az_deg);
-  const auto& p = array.mics[static_cast<size_t>(m)];
+  const auto& q = array.mics[static_cast<size_t>(m)];
+  const MicPosition c = array.centre();
+  const double px = q.x - c.x, py = q.y - c.y, pz = q.z - c.z;
   const double sx = distance_m * std::cos(a), sy = distance_m * std::sin(a);
-  return (std::sqrt((sx - p.x) * (sx - p.x) + (sy - p.y) * (sy - p.y) + p.z * p.z) - distance_m) / array.speed_of_sound;
+  const double direct = std::hypot(distance_m, height_m);
+  return (std::sqrt((sx - px) * (sx - px) + (sy - py) * (sy - py) + (height_m - pz) * (height_m - pz)) - direct) /
+         array.speed_of_sound;
 }
 void add_source(std::vector<std::vector<float>>& mix, const ArrayGeometry& array, const std::vector<float>& source,
-                const std::function<double(double)>& azimuth_deg, double distance_m, double gain);
+                const std::function<double(double)>& azimuth_deg, double distance_m, double height_m, double gain);
 }  // namespace
 
 void add_far_field(std::vector<std::vector<float>>& mix, const ArrayGeometry& array, const std::vector<float>& source,
                    const std::function<double(double)>& azimuth_deg, double gain) {
-  add_source(mix, array, source, azimuth_deg, 0.0, gain);
+  add_source(mix, array, source, azimuth_deg, 0.0, 0.0, gain);
 }
 
 void add_point_source(std::vector<std::vector<float>>& mix, const ArrayGeometry& array, const std::vector<float>& source,
-                      const std::function<double(double)>& azimuth_deg, double distance_m, double gain) {
-  add_source(mix, array, source, azimuth_deg, distance_m, gain);
+                      const std::function<double(double)>& azimuth_deg, double distance_m, double gain, double height_m) {
+  add_source(mix, array, source, azimuth_deg, distance_m, height_m, gain);
 }
 
 std::vector<std::vector<float>> point_source(const ArrayGeometry& array, const std::vector<float>& source, double azimuth_deg,
-                                             double distance_m) {
+                                             double distance_m, double height_m) {
   std::vector<std::vector<float>> mix;
-  add_point_source(mix, array, source, [azimuth_deg](double) { return azimuth_deg; }, distance_m);
+  add_point_source(mix, array, source, [azimuth_deg](double) { return azimuth_deg; }, distance_m, 1.0, height_m);
   return mix;
 }
 
 namespace {
 void add_source(std::vector<std::vector<float>>& mix, const ArrayGeometry& array, const std::vector<float>& source,
-                const std::function<double(double)>& azimuth_deg, double distance_m, double gain) {
+                const std::function<double(double)>& azimuth_deg, double distance_m, double height_m, double gain) {
   if (mix.size() != static_cast<size_t>(array.mic_count())) mix.assign(static_cast<size_t>(array.mic_count()), {});
   const long n_src = static_cast<long>(source.size());
   double taps[2 * kHalfTaps];
@@ -90,7 +95,7 @@ void add_source(std::vector<std::vector<float>>& mix, const ArrayGeometry& array
     double frac = -1.0;
     for (long n = 0; n < n_src; ++n) {
       if (n % 256 == 0) {  // a moving source: refresh the delay (and the taps) every 256 samples
-        const double delay = 64.0 + delay_of(array, m, azimuth_deg(static_cast<double>(n) / kFs), distance_m) * kFs;
+        const double delay = 64.0 + delay_of(array, m, azimuth_deg(static_cast<double>(n) / kFs), distance_m, height_m) * kFs;
         const long whole = static_cast<long>(std::ceil(delay));
         const double f = static_cast<double>(whole) - delay;  // in [0, 1)
         i_shift = whole;

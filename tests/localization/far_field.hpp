@@ -1,6 +1,6 @@
 #pragma once
 // Test signals: far-field sources reaching each mic of an array with its exact fractional
-// delay (windowed-sinc interpolation), from the geometry, at elevation 0.
+// delay (windowed-sinc interpolation), from the geometry.
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -17,17 +17,18 @@ std::vector<float> white_noise(double seconds, double rms, uint32_t seed);
 std::vector<float> tone_complex(double seconds, const std::vector<double>& freqs_hz, double rms);
 
 // Adds the source, arriving from azimuth_deg(t), to every channel of `mix` (planar, one vector
-// per mic, all the source's length). Delays are relative to the array origin, plus 64 samples
+// per mic, all the source's length). Delays are relative to the array centre, plus 64 samples
 // so that every tap is causal.
 void add_far_field(std::vector<std::vector<float>>& mix, const ArrayGeometry& array, const std::vector<float>& source,
                    const std::function<double(double)>& azimuth_deg, double gain = 1.0);
 std::vector<std::vector<float>> far_field(const ArrayGeometry& array, const std::vector<float>& source, double azimuth_deg);
-// The same for a point source at `distance_m` from the array origin (spherical wave: exact
-// delays, no level differences), as a talker in a room is.
+// The same for a point source `distance_m` (horizontal) from the array centre and `height_m`
+// above it (spherical wave: exact delays, no level differences), as a talker in a room is.
 void add_point_source(std::vector<std::vector<float>>& mix, const ArrayGeometry& array, const std::vector<float>& source,
-                      const std::function<double(double)>& azimuth_deg, double distance_m, double gain = 1.0);
+                      const std::function<double(double)>& azimuth_deg, double distance_m, double gain = 1.0,
+                      double height_m = 0.0);
 std::vector<std::vector<float>> point_source(const ArrayGeometry& array, const std::vector<float>& source, double azimuth_deg,
-                                             double distance_m);
+                                             double distance_m, double height_m = 0.0);
 
 // Adds independent white noise of RMS `rms` to every channel.
 void add_sensor_noise(std::vector<std::vector<float>>& mix, double rms, uint32_t seed);

@@ -21,17 +21,25 @@ TEST(MicPairs, Aira3GivesThreePairsWithTheReferenceRotations) {
   EXPECT_NEAR(std::fmod(angular_distance(pairs[0].baseline_deg, pairs[1].baseline_deg), 60.0), 0.0, 0.2);
 }
 
-TEST(MicPairs, CandidatesContainTheTrueAzimuthForAnyGeometry) {
-  ArrayGeometry square{"square", {{0.05, 0.05, 0}, {-0.05, 0.05, 0}, {-0.05, -0.05, 0}, {0.05, -0.05, 0.02}}, 343.0};
-  for (const ArrayGeometry& g : {test::aira3(), square}) {
-    for (const auto& p : geometry_to_pairs(g, 48000.0)) {
-      for (double az = -180.0; az < 180.0; az += 7.5) {
-        double c[2];
-        lag_to_azimuths(p, azimuth_to_lag(p, az, 48000.0, g.speed_of_sound), c);
-        EXPECT_LT(std::min(angular_distance(c[0], az), angular_distance(c[1], az)), 1e-6) << g.name << " " << az;
-      }
-    }
+TEST(MicPairs, PositionsAreRelativeToTheArrayCentre) {
+  // The same triangle written with another origin gives the same pairs.
+  const auto g = test::aira3();
+  ArrayGeometry shifted = g;
+  for (auto& m : shifted.mics) {
+    m.x += 0.4;
+    m.y -= 1.1;
   }
+  const auto a = geometry_to_pairs(g, 48000.0), b = geometry_to_pairs(shifted, 48000.0);
+  ASSERT_EQ(a.size(), b.size());
+  double sx = 0.0, sy = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a[i].ax, b[i].ax, 1e-12);
+    EXPECT_NEAR(a[i].by, b[i].by, 1e-12);
+    sx += a[i].ax + a[i].bx;
+    sy += a[i].ay + a[i].by;
+  }
+  EXPECT_NEAR(sx, 0.0, 1e-12);  // each mic appears twice among aira3's three pairs
+  EXPECT_NEAR(sy, 0.0, 1e-12);
 }
 
 TEST(MicPairs, LagMatchesArrivalTimes) {

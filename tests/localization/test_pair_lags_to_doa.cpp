@@ -13,7 +13,7 @@ std::vector<double> exact_lags(const std::vector<MicPair>& pairs, double az) {
   for (const auto& p : pairs) l.push_back(azimuth_to_lag(p, az, 48000.0, 343.0));
   return l;
 }
-const NearFieldParams kFarField{false};
+const DoaFitParams kFarField{false};
 }  // namespace
 
 TEST(Coherence, ExactLagsGiveTheAzimuthEverywhere) {
@@ -76,38 +76,96 @@ TEST(Coherence, WorksForAFourMicArray) {
   }
 }
 
-TEST(Coherence, NearFieldFitGivesTheAzimuthSeenFromTheOrigin) {
-  // A source 1.5 m from mic0: each pair sees it from its own midpoint, a few cm away, so the
-  // far-field fit is off by up to ~4° (parallax); the near-field fit recovers it.
-  const auto g = test::aira3();
-  const auto pairs = geometry_to_pairs(g, 48000.0);
+// Exact spherical-wave lags of a source `range` from the centre, `elev` above the plane.
+static std::vector<double> source_lags(const std::vector<MicPair>& pairs, double az, double range, double elev_deg) {
+  const double w = std::cos(deg_to_rad(elev_deg)), rho = 1.0 / range;
+  std::vector<double> l;
+  for (const auto& p : pairs) l.push_back(source_to_lag(p, deg_to_rad(az), w, rho));
+  return l;
+}
+
+TEST(Coherence, ElevationDoesNotTurnTheFarFieldAzimuth) {
+  // A planar array hears elevation as shorter lags, never as another azimuth.
+  const auto pairs = geometry_to_pairs(test::aira3(), 48000.0);
+  PairLagsToDoa c;
+  c.configure(pairs, kFarField);
+  for (double elev : {10.0, 20.0, 35.0, -30.0}) {
+    for (double az = -180.0; az < 180.0; az += 7.5) {
+      std::vector<double> l;
+      for (const auto& p : pairs) l.push_back(source_to_lag(p, deg_to_rad(az), std::cos(deg_to_rad(elev)), 0.0));
+      const auto r = c.from_lags(l, 15.0);
+      ASSERT_TRUE(r.valid) << az << " " << elev;
+      EXPECT_LT(angular_distance(r.azimuth_deg, az), 1e-6) << az << " " << elev;
+      EXPECT_NEAR(r.elevation_deg, std::abs(elev), 1e-6);
+    }
+  }
+}
+
+TEST(Coherence, NearFieldRefinementHoldsTheAzimuthFrom0_8To3MetresAndUpTo35Degrees) {
+  // The far-field fit of a talker 0.8 m from the centre is up to 1.9° off (curvature); the
+  // refinement for the assumed 1.5 m leaves at most ~(1/r - 1/1.5) of that, at any elevation.
+  const auto pairs = geometry_to_pairs(test::aira3(), 48000.0);
   PairLagsToDoa far, near;
   far.configure(pairs, kFarField);
-  near.configure(pairs, NearFieldParams{});
+  near.configure(pairs, DoaFitParams{});
   double worst_far = 0.0, worst_near = 0.0;
-  for (double az = -180.0; az < 180.0; az += 15.0) {
-    std::vector<double> l;
-    for (const auto& p : pairs) l.push_back(source_to_lag(p, deg_to_rad(az), 1.0 / 1.5));
-    const auto rf = far.from_lags(l, 15.0);
-    const auto rn = near.from_lags(l, 15.0);
-    ASSERT_TRUE(rf.valid && rn.valid) << az;
-    worst_far = std::max(worst_far, angular_distance(rf.azimuth_deg, az));
-    worst_near = std::max(worst_near, angular_distance(rn.azimuth_deg, az));
+  for (double dist : {0.8, 1.5, 3.0}) {
+    for (double elev : {0.0, 20.0, 35.0}) {
+      for (double az = -180.0; az < 180.0; az += 7.5) {
+        const auto l = source_lags(pairs, az, dist, elev);
+        const auto rf = far.from_lags(l, 15.0);
+        const auto rn = near.from_lags(l, 15.0);
+        ASSERT_TRUE(rf.valid && rn.valid) << az << " " << dist << " " << elev;
+        worst_far = std::max(worst_far, angular_distance(rf.azimuth_deg, az));
+        worst_near = std::max(worst_near, angular_distance(rn.azimuth_deg, az));
+        if (dist == 1.5) {
+          EXPECT_LT(angular_distance(rn.azimuth_deg, az), 0.05) << az << " " << elev;
+        }
+      }
+    }
   }
-  EXPECT_GT(worst_far, 2.0);
-  EXPECT_LT(worst_near, 1.0);  // where the delays say little about range, the prior decides
-  EXPECT_LT(worst_near, worst_far / 3);
+  EXPECT_GT(worst_far, 1.5);
+  EXPECT_LT(worst_near, 1.0);
+}
+
+TEST(Coherence, ATalkerAboveTheAllowedElevationIsNotCoherent) {
+  const auto pairs = geometry_to_pairs(test::aira3(), 48000.0);
+  PairLagsToDoa c;
+  c.configure(pairs, DoaFitParams{true, 1.5, 30.0});
+  EXPECT_TRUE(c.from_lags(source_lags(pairs, 40.0, 1.5, 25.0), 15.0).valid);
+  const auto r = c.from_lags(source_lags(pairs, 40.0, 1.5, 70.0), 15.0);
+  EXPECT_FALSE(r.valid) << r.worst_deg;
+  EXPECT_NEAR(r.elevation_deg, 30.0, 1e-9);
+}
+
+TEST(Coherence, ParallelPairsAreRefusedAtConfigure) {
+  ArrayGeometry line{"line", {{0, 0, 0}, {0.1, 0, 0}, {0.2, 0, 0}}, 343.0};
+  PairLagsToDoa c;
+  try {
+    c.configure(geometry_to_pairs(line, 48000.0));
+    FAIL() << "collinear mics were accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("parallel"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Coherence, SourceToLagMatchesTheGeometry) {
+  // Lags from the mics' own distances to the source, the source placed from the array centre.
   const auto g = test::aira3();
+  const MicPosition c = g.centre();
   for (const auto& p : geometry_to_pairs(g, 48000.0)) {
+    const auto& ma = g.mics[static_cast<size_t>(p.a)];
+    const auto& mb = g.mics[static_cast<size_t>(p.b)];
     for (double az : {-120.0, 0.0, 70.0}) {
-      EXPECT_NEAR(source_to_lag(p, deg_to_rad(az), 0.0), azimuth_to_lag(p, az, 48000.0, 343.0), 1e-9);
-      const double r = 1.3, a = deg_to_rad(az);
-      const double sx = r * std::cos(a), sy = r * std::sin(a);
-      const double expect = (std::hypot(sx - p.ax, sy - p.ay) - std::hypot(sx - p.bx, sy - p.by)) * 48000.0 / 343.0;
-      EXPECT_NEAR(source_to_lag(p, a, 1.0 / r), expect, 1e-9);
+      for (double elev : {0.0, 30.0}) {
+        const double w = std::cos(deg_to_rad(elev));
+        EXPECT_NEAR(source_to_lag(p, deg_to_rad(az), w, 0.0), w * azimuth_to_lag(p, az, 48000.0, 343.0), 1e-9);
+        const double r = 1.3, a = deg_to_rad(az);
+        const double sx = c.x + r * w * std::cos(a), sy = c.y + r * w * std::sin(a), sz = r * std::sin(deg_to_rad(elev));
+        const double da = std::sqrt((sx - ma.x) * (sx - ma.x) + (sy - ma.y) * (sy - ma.y) + sz * sz);
+        const double db = std::sqrt((sx - mb.x) * (sx - mb.x) + (sy - mb.y) * (sy - mb.y) + sz * sz);
+        EXPECT_NEAR(source_to_lag(p, a, w, 1.0 / r), (da - db) * 48000.0 / 343.0, 1e-9);
+      }
     }
   }
 }

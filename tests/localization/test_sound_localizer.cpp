@@ -86,20 +86,21 @@ TEST(SoundLocalizer, ConfigureRejectsBadArraysAndParams) {
   EXPECT_THROW(loc.configure(p, test::aira3()), std::invalid_argument);
 }
 
-TEST(SoundLocalizer, NearFieldFitHoldsFrom1_2To3Metres) {
-  // Where the delays say little about range the 1.5 m prior decides: measured up to 1.5° off
-  // at 3 m (the far-field fit is up to 4.4° off at 1.2 m).
+TEST(SoundLocalizer, AzimuthHoldsFrom0_8To3MetresAndUpTo35DegreesElevation) {
+  // Talkers seen from the array centre: at 0.8 m the far-field fit would be up to 1.9° off,
+  // and a talker 35° above the plane gives lags 18 % short.
   const auto g = test::aira3();
   const auto src = test::bursty_noise(1.0, 0.3, 0.1, 0.05, 12, 0.05);
-  for (double dist : {1.2, 3.0}) {
+  struct Case { double dist, height; };
+  for (const Case k : {Case{0.8, 0.0}, Case{3.0, 0.0}, Case{1.5, 1.05}, Case{1.2, -0.45}}) {
     for (double az = -157.5; az < 180.0; az += 45.0) {
       SoundLocalizer loc;
       loc.configure({}, g);
-      auto x = test::point_source(g, src, az, dist);
+      auto x = test::point_source(g, src, az, k.dist, k.height);
       test::add_sensor_noise(x, 0.0005, 5);
       const auto tracks = run(loc, x);
       ASSERT_EQ(tracks.size(), 1u) << az;
-      EXPECT_LT(angular_distance(tracks[0].azimuth_deg(), az), 1.6) << az << " at " << dist << " m";
+      EXPECT_LT(angular_distance(tracks[0].azimuth_deg(), az), 1.2) << az << " at " << k.dist << " m, " << k.height << " m up";
     }
   }
 }

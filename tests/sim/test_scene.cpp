@@ -137,24 +137,26 @@ TEST(Scene, ImageIsTheResponseConvolvedWithTheDrySignal) {
 }
 
 TEST(Scene, LevelsFallAsOneOverDistance) {
-  double p[2];
+  // The image is taken at mic0, which sits off the array centre the distance is measured from.
+  double p[2], dm[2];
   int k = 0;
   for (double d : {1.0, 2.0}) {
     SceneSpec s = base_scene(1.0);
-    s.sources.push_back(noise_source("src", 0.0, d));
+    // Pink, not white: a fractional delay's windowed sinc loses ~0.1 dB of white noise near Nyquist.
+    s.sources.push_back(noise_source("src", 0.0, d, "pink_noise"));
     const RenderedScene r = render_scene(s, {});
     double acc = 0.0, dry = 0.0;
     for (size_t i = 0; i < r.frames; ++i) {
       acc += static_cast<double>(r.sources[0].image[i]) * r.sources[0].image[i];
       dry += static_cast<double>(r.sources[0].dry[i]) * r.sources[0].dry[i];
     }
-    p[k++] = acc;
-    // At 1 m the image carries the dry level (bar the few samples of delay at the edges).
-    if (d == 1.0) {
-      EXPECT_NEAR(10.0 * std::log10(acc / dry), 0.0, 0.05);
-    }
+    p[k] = acc;
+    dm[k] = norm(source_position(s, s.sources[0], 0.0) - r.mic_positions[0]);
+    // The image carries the dry level less 1/r spreading (bar the few samples of delay at the edges).
+    EXPECT_NEAR(10.0 * std::log10(acc / dry), -20.0 * std::log10(dm[k]), 0.05);
+    ++k;
   }
-  EXPECT_NEAR(10.0 * std::log10(p[0] / p[1]), 20.0 * std::log10(2.0), 0.05);
+  EXPECT_NEAR(10.0 * std::log10(p[0] / p[1]), 20.0 * std::log10(dm[1] / dm[0]), 0.05);
 }
 
 TEST(Scene, RepeatTilesThePeriodAndTheTruth) {

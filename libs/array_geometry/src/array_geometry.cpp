@@ -19,10 +19,23 @@ double ArrayGeometry::aperture() const {
   return d;
 }
 
+MicPosition ArrayGeometry::centre() const {
+  MicPosition c;
+  if (mics.empty()) return c;
+  for (const auto& m : mics) {
+    c.x += m.x;
+    c.y += m.y;
+    c.z += m.z;
+  }
+  const double n = static_cast<double>(mics.size());
+  return {c.x / n, c.y / n, c.z / n};
+}
+
 double ArrayGeometry::arrival_time(int mic, double azimuth_deg) const {
   const auto& p = mics[static_cast<size_t>(mic)];
+  const MicPosition c = centre();
   const double t = deg_to_rad(azimuth_deg);
-  return -(p.x * std::cos(t) + p.y * std::sin(t)) / speed_of_sound;
+  return -((p.x - c.x) * std::cos(t) + (p.y - c.y) * std::sin(t)) / speed_of_sound;
 }
 
 std::optional<std::string> validate(const ArrayGeometry& array, int min_mics) {

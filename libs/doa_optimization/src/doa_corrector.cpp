@@ -11,6 +11,9 @@ std::string CorrectorParams::validate() const {
   if (initial_doa && !(std::isfinite(*initial_doa) && std::abs(*initial_doa) <= 180.0)) {
     return "initial_doa must be in [-180, 180] degrees";
   }
+  if (waiting_doa && !(std::isfinite(*waiting_doa) && std::abs(*waiting_doa) <= 180.0)) {
+    return "waiting_doa must be in [-180, 180] degrees";
+  }
   if (!(intake.first_max_abs_deg > 0.0)) return "intake.first_max_abs_deg must be positive";
   if (!(intake.max_jump_deg > 0.0)) return "intake.max_jump_deg must be positive";
   if (!std::isfinite(intake.min_confidence)) return "intake.min_confidence must be finite";
@@ -28,8 +31,9 @@ std::optional<double> DoaCorrector::reset(double now_s) {
   opt_.reset();
   c_ = CorrectorCounters{};
   last_window_s_ = now_s;
+  reset_s_ = started_s_ = now_s;
   published_since_tick_ = false;
-  if (!p_.initial_doa) return std::nullopt;
+  if (!p_.initial_doa) return p_.waiting_doa;
   opt_.start(*p_.initial_doa);
   return published();
 }
@@ -52,7 +56,7 @@ std::optional<double> DoaCorrector::on_estimates(std::span<const float> doas, st
   opt_.add_estimate(*r.theta);
   if (!first) return std::nullopt;
   opt_.start(*r.theta);
-  last_window_s_ = now_s;
+  last_window_s_ = started_s_ = now_s;
   return published();
 }
 
@@ -78,7 +82,10 @@ std::optional<double> DoaCorrector::on_quality(double quality, double now_s) {
 std::optional<double> DoaCorrector::tick(double /*now_s: the decision needs no clock*/) {
   // Republish unless θ_corr went out since the previous tick (timers fire on block
   // boundaries, so comparing elapsed times with t_h would skip every other tick).
-  if (!opt_.started()) return std::nullopt;
+  if (!opt_.started()) {
+    if (p_.waiting_doa) ++c_.waiting;
+    return p_.waiting_doa;
+  }
   if (published_since_tick_) {
     published_since_tick_ = false;
     return std::nullopt;

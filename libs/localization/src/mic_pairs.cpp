@@ -9,6 +9,7 @@ namespace masa::localization {
 
 std::vector<MicPair> geometry_to_pairs(const ArrayGeometry& array, double sample_rate) {
   std::vector<MicPair> pairs;
+  const MicPosition c = array.centre();
   for (int a = 0; a < array.mic_count(); ++a) {
     for (int b = a + 1; b < array.mic_count(); ++b) {
       const auto& pa = array.mics[static_cast<size_t>(a)];
@@ -22,10 +23,10 @@ std::vector<MicPair> geometry_to_pairs(const ArrayGeometry& array, double sample
       p.baseline_deg = rad_to_deg(std::atan2(dy, dx));
       p.distance_m = d;
       p.max_lag = d * sample_rate / array.speed_of_sound;
-      p.ax = pa.x;
-      p.ay = pa.y;
-      p.bx = pb.x;
-      p.by = pb.y;
+      p.ax = pa.x - c.x;
+      p.ay = pa.y - c.y;
+      p.bx = pb.x - c.x;
+      p.by = pb.y - c.y;
       pairs.push_back(p);
     }
   }
@@ -53,21 +54,14 @@ double azimuth_to_lag(const MicPair& pair, double azimuth_deg, double sample_rat
   return pair.distance_m * std::cos(deg_to_rad(azimuth_deg - pair.baseline_deg)) * sample_rate / speed_of_sound;
 }
 
-double source_to_lag(const MicPair& p, double azimuth_rad, double rho) {
+double source_to_lag(const MicPair& p, double azimuth_rad, double w, double rho) {
   // (|s-a|^2 - |s-b|^2) / (|s-a| + |s-b|), scaled by rho top and bottom so rho = 0 is exact.
-  const double ux = std::cos(azimuth_rad), uy = std::sin(azimuth_rad);
+  const double ux = w * std::cos(azimuth_rad), uy = w * std::sin(azimuth_rad), uz2 = std::max(0.0, 1.0 - w * w);
   const double num = -2.0 * (ux * (p.ax - p.bx) + uy * (p.ay - p.by)) +
                      rho * (p.ax * p.ax + p.ay * p.ay - p.bx * p.bx - p.by * p.by);
-  const double den = std::hypot(ux - rho * p.ax, uy - rho * p.ay) + std::hypot(ux - rho * p.bx, uy - rho * p.by);
-  return num / den * (p.max_lag / p.distance_m);
-}
-
-double lag_to_cosine(const MicPair& pair, double lag) { return std::clamp(lag / pair.max_lag, -1.0, 1.0); }
-
-void lag_to_azimuths(const MicPair& pair, double lag, double out_deg[2]) {
-  const double off = rad_to_deg(std::acos(lag_to_cosine(pair, lag)));
-  out_deg[0] = wrap180(pair.baseline_deg + off);
-  out_deg[1] = wrap180(pair.baseline_deg - off);
+  const double da = std::sqrt((ux - rho * p.ax) * (ux - rho * p.ax) + (uy - rho * p.ay) * (uy - rho * p.ay) + uz2);
+  const double db = std::sqrt((ux - rho * p.bx) * (ux - rho * p.bx) + (uy - rho * p.by) * (uy - rho * p.by) + uz2);
+  return num / (da + db) * (p.max_lag / p.distance_m);
 }
 
 }  // namespace masa::localization

@@ -10,6 +10,7 @@ std::optional<std::string> validate(const SoundLocParams& p) {
   if (p.gcc.freq_max > p.gcc.sample_rate / 2) return "freq_max must not exceed the Nyquist frequency";
   if (!(p.gcc_threshold >= 0.0 && p.gcc_threshold <= 1.0)) return "gcc_threshold must be in [0, 1]";
   if (!(p.coherence_deg > 0.0 && p.coherence_deg <= 90.0)) return "coherence threshold must be in (0, 90] degrees";
+  if (auto err = validate(p.fit)) return err;
   if (p.mask_range_bins < 0) return "mask range must be >= 0 bins";
   if (p.tracker.max_sources < 1 || p.tracker.max_sources > 16) return "max_sources must be in [1, 16]";
   if (p.tracker.history_length < 1) return "history_length must be >= 1";
@@ -29,7 +30,7 @@ void SoundLocalizer::configure(const SoundLocParams& params, const ArrayGeometry
   channels_ = array.mic_count();
   auto pairs = geometry_to_pairs(array, params.gcc.sample_rate);
   gcc_.configure(params.gcc, channels_, pairs);
-  coherence_.configure(pairs, params.near_field);
+  coherence_.configure(pairs, params.fit);
   gate_.configure(params.gate);
   tracker_.configure(params.tracker);
 }
@@ -71,6 +72,7 @@ BlockOutcome SoundLocalizer::process(std::span<const float* const> channels, int
       const CoherentDoa doa = coherence_(gcc_.lags(), params_.coherence_deg);
       out.worst_deg = doa.worst_deg;
       out.azimuth_deg = doa.azimuth_deg;
+      out.elevation_deg = doa.elevation_deg;
       out.coherent = doa.valid;
       if (doa.valid) {
         tracker_.add(doa.azimuth_deg, t_s);

@@ -169,10 +169,14 @@ uint64_t derived_seed(uint64_t scene_seed, size_t index, std::string_view purpos
 }
 
 std::vector<Vec3> mic_positions(const SceneSpec& spec) {
+  // array_position is the array's centre: each mic sits at its offset from the centroid.
   const double yaw = deg_to_rad(spec.array_yaw_deg), c = std::cos(yaw), s = std::sin(yaw);
+  const MicPosition o = spec.array.centre();
   std::vector<Vec3> out;
-  for (const auto& m : spec.array.mics)
-    out.push_back(spec.array_position + Vec3{c * m.x - s * m.y, s * m.x + c * m.y, m.z});
+  for (const auto& m : spec.array.mics) {
+    const double x = m.x - o.x, y = m.y - o.y;
+    out.push_back(spec.array_position + Vec3{c * x - s * y, s * x + c * y, m.z - o.z});
+  }
   return out;
 }
 

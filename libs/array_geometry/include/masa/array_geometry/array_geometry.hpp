@@ -1,5 +1,7 @@
 #pragma once
-// A microphone array as plain data (docs/design.md §2.1: metres; x front, y left, z up; mic0 = reference).
+// A microphone array as plain data (docs/design.md §2.1: metres; x front, y left, z up; mic0 =
+// phase reference). Directions are seen from the array's centre (the centroid of its mics),
+// wherever the coordinates put their origin.
 #include <array>
 #include <optional>
 #include <string>
@@ -22,8 +24,10 @@ struct ArrayGeometry {
   double distance(int a, int b) const;
   // Largest distance between any two mics, in metres.
   double aperture() const;
-  // Far-field arrival time at mic m relative to the origin for a source at azimuth theta
-  // (degrees, elevation 0): t_m = -(p_m . u) / c.
+  // The centroid of the mics: the point every direction is seen from.
+  MicPosition centre() const;
+  // Far-field arrival time at mic m relative to the centre for a source at azimuth theta
+  // (degrees, elevation 0): t_m = -((p_m - centre) . u) / c.
   double arrival_time(int mic, double azimuth_deg) const;
 };
 

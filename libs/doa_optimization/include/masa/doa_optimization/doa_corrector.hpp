@@ -7,6 +7,10 @@
 // previous θ_corr (the reference code at HEAD waits for the next quality message; onlinesqa
 // publishes one every t_h, so both give one window per quality sample). Until the first
 // quality sample, and whenever none comes, tick() republishes the last θ_corr every t_h.
+//
+// Always steering: until soundloc gives a DOA the intake accepts, the waiting steering
+// (waiting_doa) goes out at reset and every t_h, so the beamformer is never left without /theta
+// (a scene whose most confident talker is never in front would otherwise get none at all).
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -22,6 +26,7 @@ struct CorrectorParams {
   IntakeParams intake;
   double window_s = 1.5;                 // t_h
   std::optional<double> initial_doa;     // start here instead of waiting for soundloc
+  std::optional<double> waiting_doa;     // published while waiting for soundloc (none: publish nothing)
   std::string validate() const;
 };
 
@@ -34,6 +39,7 @@ struct CorrectorCounters {
   uint64_t estimates_accepted = 0;
   uint64_t estimates_rejected = 0;    // messages with nothing in front / near enough / confident enough
   uint64_t republished = 0;           // θ_corr sent again by tick()
+  uint64_t waiting = 0;               // waiting_doa sent by tick(): t_h each, before the first DOA
 };
 
 class DoaCorrector {
@@ -52,6 +58,8 @@ class DoaCorrector {
   std::optional<double> tick(double now_s);
 
   bool started() const { return opt_.started(); }
+  // Seconds from reset to the first accepted DOA (or to now_s while still waiting).
+  double waited_s(double now_s) const { return opt_.started() ? started_s_ - reset_s_ : now_s - reset_s_; }
   double theta() const { return opt_.theta(); }
   const DoaOptimizer& optimizer() const { return opt_; }
   const CorrectorCounters& counters() const { return c_; }
@@ -64,6 +72,7 @@ class DoaCorrector {
   DoaOptimizer opt_;
   CorrectorCounters c_;
   double last_window_s_ = 0.0;
+  double reset_s_ = 0.0, started_s_ = 0.0;
   bool published_since_tick_ = false;
 };
 

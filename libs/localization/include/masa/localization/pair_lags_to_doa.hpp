@@ -1,28 +1,30 @@
 #pragma once
 // The coherence test: do the pairs' lags agree on one direction, and which one?
 //
-// Each pair's lag gives two candidate azimuths (mic_pairs.hpp). For every candidate as an
-// anchor, every other pair contributes its candidate nearest the anchor; the circular mean of
-// those picks starts a Gauss-Newton fit of one azimuth to all pairs' delays (least squares,
-// each pair weighted by its baseline squared, since delay noise in samples is about the same
-// for every pair). The anchor whose fit leaves the smallest worst-pair disagreement wins.
+// Model (docs/design.md §2.2, §9.3). Directions are seen from the array's centre. A planar
+// array hears a source at azimuth θ and elevation φ through the in-plane vector
+// v = cos φ · u(θ): in the far field the lag of pair (a, b) is g_ab · v, with
+// g_ab = (b − a)·fs/c (samples). Elevation shortens v but does not turn it, so the azimuth is
+// atan2(v), whatever the talker's height; the array cannot tell φ from −φ.
 //
-// A pair's disagreement is the error of its pair angle (its angle to the baseline) that its
-// delay implies, measured against the fitted azimuth: asin|measured cos(theta - psi) -
-// cos(theta_fit - psi)| / |sin(theta_fit - psi)|, the sensitivity floored at its value 30° from
-// end-fire (so a pair seeing the source end-on, where sub-sample delay errors are large angle
-// errors, counts at most twice its delay error). The DOA is coherent when every pair's
-// disagreement is at most `threshold_deg` (default 15°, the paper's ±15° on pair angles).
+// Fit. v is the least-squares solution of the pairs' lags (one 2 × 2 system, no search and no
+// front/back ambiguity); |v| = cos φ is then clamped to [cos(max_elevation), 1] (a longer v
+// cannot be physical, a much shorter one is a talker overhead or noise). With `near_field` on,
+// (θ, cos φ) are refined by Gauss-Newton on the spherical-wave lags of a source `range_m` from
+// the centre: curvature biases a far-field fit by up to ~1° per metre⁻¹ of inverse range on the
+// shipped triangles, and three mics give two independent lags, too few to fit range as well as
+// elevation, so range is assumed (the error left is proportional to 1/r − 1/range_m).
 //
-// Near field. A pair's delay tells the direction seen from the pair's midpoint, and the
-// midpoints lie a few cm from the array origin, so a source 1.5 m away is seen from the origin
-// up to ~4° off the far-field fit (parallax). With `near_field` on, the fitted far-field
-// azimuth is refined by a Gauss-Newton fit of azimuth and inverse range rho (1/m, spherical
-// wave from a point u(theta)/rho of the array frame) to all delays, with a Gaussian prior on
-// rho (prior_range_m, prior_rho_sigma) that keeps it sane when the delays say little about
-// range. The azimuth then is the one seen from the array origin, as the truth of every scene
-// and docs/design.md §2.2 define it.
+// Coherence. A pair's disagreement is the error of its pair angle that its lag residual implies
+// at the fitted direction: asin(|residual| / max_lag) / max(cos φ·|sin(θ − ψ)|, 0.5), the
+// sensitivity floored at its value 30° from end-fire (a pair seeing the source end-on, where
+// sub-sample delay errors are large angle errors, counts at most twice its delay error). Three
+// mics leave one redundant lag (the loop τ01 + τ12 + τ20 = 0) and the clamp on |v|; more mics
+// leave more. The DOA is coherent when every pair's disagreement is at most `threshold_deg`
+// (default 15°, the paper's ±15° on pair angles).
+#include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "masa/localization/mic_pairs.hpp"
@@ -30,25 +32,28 @@
 
 namespace masa::localization {
 
-struct NearFieldParams {
-  bool enabled = true;
-  double prior_range_m = 1.5;     // the prior's centre, as a range
-  double prior_rho_sigma = 0.35;  // its spread in 1/m
-  double lag_sigma = 0.25;        // delay noise assumed per pair, samples
-  double min_range_m = 0.3;
+struct DoaFitParams {
+  bool near_field = true;          // refine for the curvature of a source range_m away
+  double range_m = 1.5;            // the range assumed by the near-field refinement
+  double max_elevation_deg = 45.0; // |elevation| above this is clamped (and shows as disagreement)
 };
+
+// Why params cannot be used, or nothing.
+std::optional<std::string> validate(const DoaFitParams& params);
 
 struct CoherentDoa {
   bool valid = false;
-  double azimuth_deg = 0.0;   // the fitted azimuth, (-180, 180]
-  double worst_deg = 180.0;   // largest pair-angle disagreement, degrees (far-field fit)
-  double far_field_deg = 0.0; // the far-field fit's azimuth
-  double range_m = 0.0;       // the near-field fit's range (0 = far field / not fitted)
+  double azimuth_deg = 0.0;    // the fitted azimuth, (-180, 180], seen from the array centre
+  double elevation_deg = 0.0;  // |elevation| of the fit, [0, max_elevation]
+  double worst_deg = 180.0;    // largest pair-angle disagreement, degrees
+  double far_field_deg = 0.0;  // the far-field least-squares azimuth
 };
 
 class PairLagsToDoa {
  public:
-  void configure(std::vector<MicPair> pairs, const NearFieldParams& near = {});  // allocates the scratch
+  // Allocates the scratch. Throws std::invalid_argument when the pairs cannot fix a direction
+  // (fewer than 2, or all parallel) or params are bad.
+  void configure(std::vector<MicPair> pairs, const DoaFitParams& params = {});
   // Allocation-free.
   CoherentDoa operator()(std::span<const PairLag> lags, double threshold_deg);
   // The same with plain lags (samples), for tests.
@@ -56,14 +61,13 @@ class PairLagsToDoa {
 
  private:
   CoherentDoa solve(double threshold_deg);
-  void refine_near_field(CoherentDoa& doa) const;
 
   std::vector<MicPair> pairs_;
-  std::vector<double> cosine_;    // per pair, measured cos(theta - psi)
-  std::vector<double> cand_;      // per pair, 2 candidates
-  std::vector<double> weight_;
-  std::vector<double> lag_;       // per pair, measured lag (samples)
-  NearFieldParams near_;
+  std::vector<double> lag_;  // per pair, measured lag (samples)
+  DoaFitParams params_;
+  double inv_[3] = {0, 0, 0};  // inverse of sum g g^T: xx, xy, yy
+  double min_horizontal_ = 0.0;
+  double rho_ = 0.0;  // 1 / range_m, or 0 for the far field
 };
 
 }  // namespace masa::localization

@@ -21,7 +21,7 @@ struct SoundLocParams {
   // rejected (the reference's gcc_th = 100 of 256 bins is 0.39 on this scale).
   double gcc_threshold = 0.1;
   double coherence_deg = 15.0;  // see pair_lags_to_doa.hpp
-  NearFieldParams near_field;
+  DoaFitParams fit;
   int mask_range_bins = 2;      // ±bins ignored around each /doafrequencies entry
   EnergyGateParams gate;
   TrackerParams tracker;
@@ -38,6 +38,7 @@ struct BlockOutcome {
   double azimuth_deg = 0.0;
   double mean_peak = 0.0;
   double worst_deg = 180.0;
+  double elevation_deg = 0.0;
 };
 
 class SoundLocalizer {

@@ -3,10 +3,10 @@
 // reverberant image at the reference mic of every source, and the truth (geometry, RT60
 // asked and measured, azimuth over time, activity).
 //
-// Geometry. The array (docs/design.md §2.1 frame) sits at `array_position` in room coordinates, turned
-// by `array_yaw_deg` about the vertical. A source is placed in the array frame: azimuth θ
-// (degrees, counter-clockwise, seen from the array origin = mic0), horizontal distance r from
-// the origin and height h above it: p = (r cos θ, r sin θ, h). Distances, delays and the 1/r
+// Geometry. The array (docs/design.md §2.1 frame) has its centre (the centroid of its mics) at
+// `array_position` in room coordinates and is turned by `array_yaw_deg` about the vertical. A
+// source is placed from that centre: azimuth θ (degrees, counter-clockwise), horizontal distance
+// r and height h above the centre: p = (r cos θ, r sin θ, h). Distances, delays and the 1/r
 // levels are exact (near field included); nothing assumes a far field.
 //
 // Levels. A source's dry signal is its signal times 10^(level_db / 20): the pressure 1 m from
@@ -68,8 +68,8 @@ struct SourceSpec {
   std::string cls = "speech";
   std::string voice;                             // speech only
   std::vector<AzimuthKnot> azimuth{{0.0, 0.0}};  // one knot = static; more = moving on the circle
-  double distance = 1.0;                         // m, horizontal, from the array origin
-  double height = 0.0;                           // m, above the array origin
+  double distance = 1.0;                         // m, horizontal, from the array centre
+  double height = 0.0;                           // m, above the array centre
   double level_db = 0.0;
   double min_pause_s = 0.2, max_pause_s = 0.8;
   double start_s = 0.0;          // the source is silent before start_s ...
