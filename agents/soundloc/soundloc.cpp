@@ -14,7 +14,7 @@ class SoundLoc : public rt::Agent {
  public:
   void declare(rt::Declaration& d) override {
     d.doc(
-        "Multi-speaker direction of arrival: GCC-PHAT per mic pair in a band (default 1-4 kHz), coherence test "
+        "Multi-speaker direction of arrival: GCC-PHAT per mic pair in a band (default 0.5-8 kHz), coherence test "
         "across the pairs, a history of coherent DOAs clustered by circular k-means, one Kalman filter per cluster. "
         "Publishes the filtered directions on /theta_est (confidence = cluster size) and tracks with persistent ids "
         "on /masa/tracks; frequencies on /doafrequencies are masked before the cross-spectrum.");
@@ -75,6 +75,10 @@ class SoundLoc : public rt::Agent {
         .range(0.0, 1e6);
     d.param("kalman_measurement_var", &tp.kalman.measurement_var, "Kalman measurement variance on the unit circle (0.005 ~ 4 deg)")
         .range(1e-8, 10.0);
+    d.param("kalman_huber", &tp.kalman.huber_deg,
+            "robust Kalman update: DOAs farther than this from the track count less (Huber weight); 0 = plain update")
+        .unit("deg")
+        .range(0.0, 90.0);
     d.param("azimuth_offset", &azimuth_offset_deg_,
             "added to every published azimuth (/theta_est, /masa/tracks): the array's mounting rotation, or the "
             "θ_est error of the DOA-correction protocol")

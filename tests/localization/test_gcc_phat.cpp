@@ -56,8 +56,8 @@ TEST(GccPhat, SearchIsSymmetricAndReachesBothEndFires) {
 TEST(GccPhat, BandAndMask) {
   Fixture f;
   EXPECT_NEAR(f.gcc.bin_hz(), 11.71875, 1e-9);
-  EXPECT_GE(f.gcc.band_first_bin() * f.gcc.bin_hz(), 1000.0);
-  EXPECT_LE(f.gcc.band_last_bin() * f.gcc.bin_hz(), 4000.0);
+  EXPECT_GE(f.gcc.band_first_bin() * f.gcc.bin_hz(), 500.0);
+  EXPECT_LE(f.gcc.band_last_bin() * f.gcc.bin_hz(), 8000.0);
   const int all = f.gcc.active_bins();
   const float freqs[] = {2000.0f};
   EXPECT_EQ(f.gcc.set_mask(freqs, 2), 0);
@@ -65,7 +65,7 @@ TEST(GccPhat, BandAndMask) {
   const float bad[] = {NAN, -3.0f, 30000.0f, INFINITY, 1500.0f};
   EXPECT_EQ(f.gcc.set_mask(bad, 2), 4);
   EXPECT_LT(f.gcc.active_bins(), all);
-  const float outside[] = {500.0f, 6000.0f};
+  const float outside[] = {300.0f, 9000.0f};
   EXPECT_EQ(f.gcc.set_mask(outside, 2), 0);
   EXPECT_EQ(f.gcc.active_bins(), all);  // notches outside the band change nothing
   f.gcc.clear_mask();
@@ -84,7 +84,7 @@ TEST(GccPhat, MaskingATonalInterfererRestoresTheSourceLag) {
   const double horn_lag = azimuth_to_lag(p, -100.0, 48000.0, 343.0);
   const int hl = static_cast<int>(std::lround(horn_lag));
   const double horn_peak = std::max(f.gcc.correlation(1, hl), std::max(f.gcc.correlation(1, hl - 1), f.gcc.correlation(1, hl + 1)));
-  EXPECT_GT(horn_peak, 0.15);  // the tones' bins vote for the horn
+  EXPECT_GT(horn_peak, 0.1);  // the tones' bins vote for the horn (96 of the band's 640 bins)
   std::vector<float> freqs(horn.begin(), horn.end());
   f.gcc.set_mask(freqs, 2);
   f.run(x, 4096);
@@ -95,8 +95,8 @@ TEST(GccPhat, BandPowerFollowsTheSignal) {
   Fixture f;
   f.run(test::far_field(f.g, test::white_noise(0.2, 0.1, 1), 0.0), 4096);
   const double p1 = f.gcc.band_power();
-  // White noise: the 1–4 kHz band holds about 3/24 of the power.
-  EXPECT_NEAR(p1 / (0.1 * 0.1), 3.0 / 24.0, 0.03);
+  // White noise: the 0.5–8 kHz band holds about 7.5/24 of the power.
+  EXPECT_NEAR(p1 / (0.1 * 0.1), 7.5 / 24.0, 0.03);
   f.run(test::far_field(f.g, test::white_noise(0.2, 0.01, 1), 0.0), 4096);
   EXPECT_NEAR(10 * std::log10(p1 / f.gcc.band_power()), 20.0, 0.5);
 }

@@ -49,7 +49,12 @@ void CircularKalman::update(double azimuth_deg, double t) {
   Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> P(&P_[0][0]);
   const double a = deg_to_rad(azimuth_deg);
   const Eigen::Vector2d y(std::cos(a) - x(0), std::sin(a) - x(1));
-  const Eigen::Matrix2d S = P.topLeftCorner<2, 2>() + p_.measurement_var * Eigen::Matrix2d::Identity();
+  double r = p_.measurement_var;
+  if (p_.huber_deg > 0.0) {
+    const double nu = std::abs(angular_difference(azimuth_deg, rad_to_deg(std::atan2(x(1), x(0)))));
+    if (nu > p_.huber_deg) r *= nu / p_.huber_deg;
+  }
+  const Eigen::Matrix2d S = P.topLeftCorner<2, 2>() + r * Eigen::Matrix2d::Identity();
   const Eigen::Matrix<double, 4, 2> K = P.leftCols<2>() * S.inverse();
   x += K * y;
   const M4 Pn = (M4::Identity() - K * Eigen::Matrix<double, 2, 4>::Identity()) * P;

@@ -20,6 +20,9 @@ std::optional<std::string> validate(const SoundLocParams& p) {
   if (!(p.tracker.kalman.measurement_var > 0.0) || !(p.tracker.kalman.acceleration_var >= 0.0)) {
     return "Kalman variances must be positive";
   }
+  if (!(p.tracker.kalman.huber_deg >= 0.0)) {
+    return "kalman_huber must be >= 0 degrees";
+  }
   return std::nullopt;
 }
 

@@ -7,12 +7,19 @@
 // The reference's constants are sa2 = 1, r = 0.005 (tuned here on reverberant scenes to
 // sa2 = 0.1, r = 0.02: reverberant DOAs scatter by several degrees); unlike the reference, P starts at
 // diag(r, r, v0, v0) instead of 0 and every step uses its own elapsed time.
+//
+// Robust update (huber_deg > 0): a measurement whose innovation (its angle from the predicted
+// direction) exceeds huber_deg counts with R scaled by |innovation| / huber_deg, the Huber
+// weight. In a room a talker's DOAs scatter about the direct path with a tail towards strong
+// reflections and the other talkers; the plain update follows the mean of that skewed
+// scatter, the Huber one stays near its centre.
 namespace masa::localization {
 
 struct KalmanParams {
   double acceleration_var = 0.1;   // sa2, (unit circle / s^2)^2 (reference: 1.0)
   double measurement_var = 0.02;   // r, (unit circle)^2 (reference: 0.005)
   double initial_velocity_var = 0.05;
+  double huber_deg = 3.0;          // 0: plain Kalman update
 };
 
 class CircularKalman {

@@ -3,7 +3,7 @@
 //
 // How it behaves (it replaces the reference's 10-frame running mean, whose quirks are listed in
 // docs/decisions.md B7):
-//  * The input is the band power of the block (masked 1–4 kHz, all channels), in dB.
+//  * The input is the band power of the block (masked 0.5–8 kHz, all channels), in dB.
 //  * A noise floor follows that power: it drops to any block quieter than the floor at once,
 //    and otherwise rises by at most `floor_rise_db_per_s`. So it settles on the quiet blocks
 //    between sounds; under a sound that never pauses it creeps up slowly, and a sound lasting

@@ -28,8 +28,12 @@ struct GccParams {
   AnalysisWindow window = AnalysisWindow::Hann;
   int frame_blocks = 4;        // Hann: frame = FFT length = frame_blocks·N (>= 2); Rectangular: 2N
   double sample_rate = 48000.0;
-  double freq_min = 1000.0;    // Hz, analysis band
-  double freq_max = 4000.0;
+  // Hz, analysis band. Wide, because a GCC-PHAT peak is about 1/bandwidth wide: with 1–4 kHz
+  // it spans most of a 0.18 m pair's ±25-sample lag range, so a second talker or a strong
+  // reflection pulls the peak (measured on the randomized benchmark, docs/results/soundloc.md).
+  // 8 kHz is where the wideband speech recordings end.
+  double freq_min = 500.0;
+  double freq_max = 8000.0;
 };
 
 struct PairLag {
