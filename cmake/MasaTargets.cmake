@@ -48,9 +48,12 @@ function(masa_test name)
   if(ARG_RUN_SERIAL)
     set(serial TRUE)
   endif()
+  # Several labels: the list's separators escaped, or gtest_discover_tests would read the
+  # second label as a property name.
+  string(REPLACE ";" "\\;" labels "${ARG_LABELS}")
   gtest_discover_tests(${name}
     WORKING_DIRECTORY "${CMAKE_BINARY_DIR}"
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT}
                ENVIRONMENT "MASA_DATA_DIR=${MASA_SOURCE_DIR}" RUN_SERIAL ${serial}
     DISCOVERY_TIMEOUT 60)
 endfunction()

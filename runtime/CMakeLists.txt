@@ -3,6 +3,7 @@ masa_library(runtime
     src/agent.cpp
     src/agent_catalog.cpp
     src/array_config.cpp
+    src/audio_edge.cpp
     src/bus.cpp
     src/graph.cpp
     src/messages.cpp

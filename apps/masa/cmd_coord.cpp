@@ -9,7 +9,6 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/eventfd.h>
 #include <sys/signalfd.h>
 #include <sys/stat.h>
@@ -37,6 +36,7 @@
 #include "masa/live/jack_session.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/graph.hpp"
+#include "masa/subprocess/subprocess.hpp"
 
 namespace {
 
@@ -94,36 +94,12 @@ void log_line(const std::string& who, const std::string& text) {
 }
 
 pid_t spawn(AgentProc& a) {
-  int p[2];
-  if (pipe(p) != 0) throw std::runtime_error("pipe failed");
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    // Dies with the coordinator, however the coordinator ends.
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(1);
-    sigset_t none;
-    sigemptyset(&none);
-    pthread_sigmask(SIG_SETMASK, &none, nullptr);
-    dup2(p[1], 1);
-    dup2(p[1], 2);
-    close(p[0]);
-    close(p[1]);
-    std::vector<char*> args;
-    for (auto& s : a.argv) args.push_back(s.data());
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  close(p[1]);
-  fcntl(p[0], F_SETFL, O_NONBLOCK);
-  fcntl(p[0], F_SETFD, FD_CLOEXEC);
-  a.pid = pid;
-  a.fd = p[0];
+  const masa::subprocess::Spawned c = masa::subprocess::spawn(a.argv);  // dies with the coordinator
+  a.pid = c.pid;
+  a.fd = c.output_fd;
   a.ready = false;
   a.partial.clear();
-  return pid;
+  return c.pid;
 }
 
 class Coordinator {

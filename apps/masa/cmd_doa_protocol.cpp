@@ -33,7 +33,7 @@ std::function<int()> add_doa_protocol(CLI::App& app) {
       ->check(CLI::IsMember({"start", "soundloc"}))
       ->capture_default_str();
   app.add_option("--set-param", o->p.overrides, "extra override AGENT.PARAM=VALUE for every run (repeatable)");
-  app.add_option("-j,--jobs", o->p.jobs, "worker processes")->capture_default_str();
+  app.add_option("-j,--jobs", o->p.jobs, "worker threads")->capture_default_str();
   app.add_option("--json", o->json_out, "also write the report (every run's RMS) as JSON to this file");
   app.add_option("--data-dir", o->data_dir, "where configs/ and models/ are (default: the installed data)");
   app.add_flag("-q,--quiet", o->quiet, "no line per run on stderr");
@@ -51,7 +51,7 @@ std::function<int()> add_doa_protocol(CLI::App& app) {
       const fs::path parent = fs::absolute(o->json_out).parent_path();
       if (!fs::is_directory(parent)) throw masa::rt::ConfigError("--json " + o->json_out.string() + ": folder " + parent.string() + " does not exist");
     }
-    std::fprintf(stderr, "doa-protocol: %zu runs of %.1f s on %d process(es)\n", cases.size(),
+    std::fprintf(stderr, "doa-protocol: %zu runs of %.1f s on %d thread(s)\n", cases.size(),
                  scene.duration_s - (o->p.runs - 1) * o->p.offset_step_s, o->p.jobs);
     const bool quiet = o->quiet;
     const auto results = masa::cli::run_protocol(scene, o->p, cases, [quiet](const masa::cli::ProtocolResult& r, size_t i) {

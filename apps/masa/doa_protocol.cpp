@@ -1,15 +1,13 @@
 #include "doa_protocol.hpp"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
+#include <mutex>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/core/angles.hpp"
@@ -128,10 +126,6 @@ ProtocolResult run_case(const Scene& scene, const ProtocolOptions& o, const Prep
   return r;
 }
 
-nlohmann::json result_to_json(size_t index, const ProtocolResult& r) {
-  return {{"index", index}, {"rms", std::isfinite(r.rms_deg) ? nlohmann::json(r.rms_deg) : nlohmann::json()}, {"n", r.theta_values}};
-}
-
 }  // namespace
 
 std::vector<ProtocolCase> protocol_cases(const ProtocolOptions& o, double duration_s) {
@@ -218,62 +212,30 @@ std::vector<ProtocolResult> run_protocol(const Scene& scene, const ProtocolOptio
     }
     return results;
   }
-  // Worker processes (the agents' FFT planners are not thread-safe; processes share nothing):
-  // worker j runs cases j, j + jobs, … and writes one JSON line per case to its own file.
-  const fs::path dir = fs::temp_directory_path() / ("masa-doa-protocol-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::fflush(nullptr);
-  std::vector<pid_t> pids;
+  // Worker threads: worker j runs cases j, j + jobs, …. Each case builds its own graph and
+  // shares only the scene (read-only); every FFTW plan of the process is made under the one
+  // planner lock (dsp::fftw_planner_mutex), which is what once made this need processes.
+  std::vector<std::string> failures(static_cast<size_t>(jobs));
+  std::mutex progress_mutex;
+  std::vector<std::thread> workers;
   for (int j = 0; j < jobs; ++j) {
-    const pid_t pid = ::fork();
-    if (pid < 0) throw ConfigError("doa-protocol: fork failed");
-    if (pid == 0) {
-      int rc = 0;
-      std::ofstream out(dir / ("part-" + std::to_string(j)));
+    workers.emplace_back([&, j] {
       try {
         for (size_t i = static_cast<size_t>(j); i < cases.size(); i += static_cast<size_t>(jobs)) {
-          const ProtocolResult r = run_case(scene, o, p, cases[i]);
-          out << result_to_json(i, r).dump() << "\n" << std::flush;
-          if (progress) progress(r, i + 1);
+          results[i] = run_case(scene, o, p, cases[i]);
+          if (progress) {
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            progress(results[i], i + 1);
+          }
         }
       } catch (const std::exception& e) {
-        out << nlohmann::json{{"error", e.what()}}.dump() << "\n" << std::flush;
-        rc = 1;
+        failures[static_cast<size_t>(j)] = e.what();
       }
-      out.close();
-      std::fflush(nullptr);
-      ::_exit(rc);
-    }
-    pids.push_back(pid);
+    });
   }
-  std::string failure;
-  for (pid_t pid : pids) {
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (!WIFEXITED(status) && failure.empty()) failure = "a worker process died (signal " + std::to_string(WTERMSIG(status)) + ")";
-  }
-  std::vector<bool> seen(cases.size(), false);
-  for (int j = 0; j < jobs; ++j) {
-    std::ifstream in(dir / ("part-" + std::to_string(j)));
-    for (std::string line; std::getline(in, line);) {
-      const auto v = nlohmann::json::parse(line);
-      if (v.contains("error")) {
-        if (failure.empty()) failure = v["error"].get<std::string>();
-        continue;
-      }
-      const size_t i = v["index"].get<size_t>();
-      results[i].c = cases[i];
-      results[i].rms_deg = v["rms"].is_null() ? std::nan("") : v["rms"].get<double>();
-      results[i].theta_values = v["n"].get<int>();
-      results[i].good = is_good(results[i].rms_deg, o);
-      seen[i] = true;
-    }
-  }
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  if (!failure.empty()) throw ConfigError("doa-protocol: " + failure);
-  for (size_t i = 0; i < cases.size(); ++i)
-    if (!seen[i]) throw ConfigError("doa-protocol: case " + std::to_string(i) + " has no result (a worker stopped early)");
+  for (auto& w : workers) w.join();
+  for (const auto& f : failures)
+    if (!f.empty()) throw ConfigError("doa-protocol: " + f);
   return results;
 }
 

@@ -39,7 +39,7 @@ struct ProtocolOptions {
   Injection injection = Injection::Start;
   std::vector<std::string> overrides;  // extra AGENT.PARAM=VALUE for every run
   std::filesystem::path data_dir;      // empty = default
-  int jobs = 1;                        // worker processes
+  int jobs = 1;                        // worker threads
 };
 
 struct ProtocolCase {  // one run of the grid
@@ -65,7 +65,7 @@ std::vector<ProtocolCase> protocol_cases(const ProtocolOptions& options, double 
 double scored_rms(const std::vector<metrics::TimedAngle>& theta, const std::vector<metrics::TimedAngle>& truth,
                   double time_shift_s, double converge_share);
 
-// Runs every case (in `jobs` forked processes when > 1); `progress` sees each result as it lands
+// Runs every case (on `jobs` threads when > 1); `progress` sees each result as it lands
 // (in the parent, in completion order). Results come back in the order of `cases`.
 std::vector<ProtocolResult> run_protocol(const Scene& scene, const ProtocolOptions& options,
                                          const std::vector<ProtocolCase>& cases,

@@ -1,12 +1,9 @@
 #include "pesq_backend.hpp"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,39 +11,13 @@
 #include <sstream>
 
 #include "masa/dsp/resampler.hpp"
+#include "masa/subprocess/subprocess.hpp"
 
 namespace masa::cli {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Captured {
-  int status = -1;
-  std::string output;
-};
-
-// Runs a shell command line, capturing stdout and stderr together.
-Captured run_captured(const std::string& command) {
-  Captured c;
-  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return c;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) c.output.append(buf.data(), n);
-  const int st = ::pclose(p);
-  c.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return c;
-}
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) {
-    if (ch == '\'') q += "'\\''";
-    else q += ch;
-  }
-  return q + "'";
-}
 
 std::string last_line(const std::string& text) {
   std::istringstream in(text);
@@ -139,14 +110,15 @@ PesqOutcome via_python(const std::string& python, const std::vector<float>& ref,
       "r = np.fromfile(sys.argv[1], dtype=np.float32).astype(np.float64); "
       "d = np.fromfile(sys.argv[2], dtype=np.float32).astype(np.float64); "
       "print(repr(float(pesq(int(sys.argv[3]), r, d, sys.argv[4]))))";
-  const Captured c = run_captured(quoted(python) + " -c " + quoted(script) + " " + quoted((tmp.path / "ref.f32").string()) + " " +
-                                  quoted((tmp.path / "deg.f32").string()) + " " + std::to_string(rate) + " " + mode);
+  const auto c = subprocess::run({python, "-c", script, (tmp.path / "ref.f32").string(), (tmp.path / "deg.f32").string(),
+                                  std::to_string(rate), mode},
+                                 {.working_dir = {}, .merge_stderr = true, .capture = true});
   double v = 0;
-  if (c.status == 0 && parse_number(last_line(c.output), v)) {
+  if (c.ok() && parse_number(last_line(c.out), v)) {
     o.available = true;
     o.mos_lqo = v;
   } else {
-    o.reason = "Python pesq module failed: " + last_line(c.output);
+    o.reason = "Python pesq module failed (" + c.describe() + "): " + last_line(c.out);
   }
   return o;
 }
@@ -164,11 +136,13 @@ PesqOutcome via_command(const std::string& command, const std::vector<float>& re
   write_pcm16_wav(tmp.path / "ref.wav", ref, rate);
   write_pcm16_wav(tmp.path / "deg.wav", deg, rate);
   // The ITU program writes its result file into the working directory: run it in the temp dir.
-  const Captured c = run_captured("cd " + quoted(tmp.path.string()) + " && " + quoted(command) + " +" + std::to_string(rate) +
-                                  (mode == "wb" ? " +wb" : "") + " ref.wav deg.wav");
+  std::vector<std::string> argv = {command, "+" + std::to_string(rate)};
+  if (mode == "wb") argv.push_back("+wb");
+  argv.insert(argv.end(), {"ref.wav", "deg.wav"});
+  const auto c = subprocess::run(argv, {.working_dir = tmp.path, .merge_stderr = true, .capture = true});
   // "P.862 Prediction (Raw MOS, MOS-LQO):  = 2.345   2.123" (nb) or
   // "P.862.2 Prediction (MOS-LQO):  = 2.123" (wb): the last number is MOS-LQO.
-  std::istringstream in(c.output);
+  std::istringstream in(c.out);
   std::string line;
   bool found = false;
   double v = 0;
@@ -179,11 +153,11 @@ PesqOutcome via_command(const std::string& command, const std::vector<float>& re
     std::string tok;
     while (nums >> tok) found = parse_number(tok, v) || found;
   }
-  if (c.status == 0 && found) {
+  if (c.ok() && found) {
     o.available = true;
     o.mos_lqo = v;
   } else {
-    o.reason = command + " gave no PESQ prediction: " + last_line(c.output);
+    o.reason = command + " gave no PESQ prediction (" + c.describe() + "): " + last_line(c.out);
   }
   return o;
 }
@@ -210,7 +184,7 @@ PesqOutcome pesq_external(const std::vector<float>& ref_in, const std::vector<fl
   const char* py_env = std::getenv("MASA_PESQ_PYTHON");
   const std::string python = py_env ? py_env : "python3";
   if (sel == "auto" || sel == "python") {
-    if (run_captured(quoted(python) + " -c 'import pesq, numpy'").status == 0) return via_python(python, ref, deg, r, mode);
+    if (subprocess::run({python, "-c", "import pesq, numpy"}).ok()) return via_python(python, ref, deg, r, mode);
     if (sel == "python") {
       none.reason = "Python's pesq module is not installed (" + python + " -c 'import pesq' failed)";
       return none;

@@ -14,6 +14,7 @@
 
 #include "masa/metrics/doa_error.hpp"
 #include "masa/runtime/agent.hpp"
+#include "masa/subprocess/subprocess.hpp"
 #include "svg_chart.hpp"
 
 namespace masa::cli {
@@ -101,9 +102,10 @@ ChartSeries truth_series(const SourceTruth& s, double t_end, const std::string& 
 }
 
 void render_png(const fs::path& svg, const fs::path& png) {
-  const std::string cmd = "rsvg-convert -o '" + png.string() + "' '" + svg.string() + "' 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0) {
-    throw rt::ConfigError("rsvg-convert failed on " + svg.string() + " (is librsvg2-bin installed? scripts/setup.sh installs it)");
+  const auto r = subprocess::run({"rsvg-convert", "-o", png.string(), svg.string()});
+  if (!r.ok()) {
+    throw rt::ConfigError("rsvg-convert failed on " + svg.string() + " (" + r.describe() + (r.err.empty() ? "" : ": " + r.err) +
+                          "; is librsvg2-bin installed? scripts/setup.sh installs it)");
   }
 }
 

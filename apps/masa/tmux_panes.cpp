@@ -1,13 +1,7 @@
 #include "tmux_panes.hpp"
 
-#include <spawn.h>
-#include <sys/wait.h>
-
-#include <csignal>
-
 #include "masa/runtime/agent.hpp"
-
-extern char** environ;
+#include "masa/subprocess/subprocess.hpp"
 
 namespace masa::cli {
 
@@ -25,25 +19,10 @@ int TmuxPanes::tmux(const std::vector<std::string>& args) const {
   std::vector<std::string> all{"tmux"};
   if (!socket_.empty()) all.insert(all.end(), {"-L", socket_});
   all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  // The coordinator blocks SIGINT/SIGTERM/SIGCHLD for its signalfd; tmux (and the server it
-  // starts) must not inherit that mask.
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, "tmux", nullptr, &attr, argv.data(), environ);
-  posix_spawnattr_destroy(&attr);
-  if (rc != 0) return -1;
-  int st = 0;
-  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  // Not captured: tmux (and the server it starts) writes where we write. The coordinator
+  // blocks SIGINT/SIGTERM/SIGCHLD for its signalfd; subprocess::run clears that mask.
+  const auto r = subprocess::run(all, {.working_dir = {}, .merge_stderr = false, .capture = false});
+  return r.started ? r.exit_code : -1;
 }
 
 TmuxPanes::TmuxPanes(std::string session, std::string socket, fs::path log_dir, const std::vector<std::string>& agents)

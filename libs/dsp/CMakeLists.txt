@@ -1,1 +1,1 @@
-masa_library(dsp SOURCES src/resampler.cpp src/real_fft.cpp DEPS masa::core PRIVATE_DEPS PkgConfig::SOXR PkgConfig::FFTW3F)
+masa_library(dsp SOURCES src/resampler.cpp src/real_fft.cpp DEPS masa::core PRIVATE_DEPS PkgConfig::SOXR PkgConfig::FFTW3F PkgConfig::FFTW3)

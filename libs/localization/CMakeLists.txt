@@ -7,5 +7,5 @@ masa_library(localization
     src/circular_kalman.cpp
     src/doa_tracker.cpp
     src/sound_localizer.cpp
-  DEPS masa::core masa::array_geometry
-  PRIVATE_DEPS masa::dsp PkgConfig::FFTW3F Eigen3::Eigen)
+  DEPS masa::core masa::array_geometry masa::dsp
+  PRIVATE_DEPS Eigen3::Eigen)

@@ -3,4 +3,4 @@
 masa_library(quality_estimation
   SOURCES src/qe_small.cpp src/qe_mel_filterbank.cpp
   DEPS masa::nn
-  PRIVATE_DEPS masa::dsp PkgConfig::FFTW3F)
+  PRIVATE_DEPS masa::dsp)

@@ -14,4 +14,4 @@ masa_library(sim
     src/scene.cpp
     src/random_scene.cpp
   DEPS masa::core masa::array_geometry masa::dsp
-  PRIVATE_DEPS PkgConfig::FFTW3F Eigen3::Eigen)
+  PRIVATE_DEPS Eigen3::Eigen)

@@ -119,7 +119,6 @@ void OfflineExecutor::fire_timers(int64_t tick_start) {
 }
 
 void OfflineExecutor::move_audio(AudioEdge& e, std::span<const float* const> input) {
-  AudioInput& dst = *e.dest_port;
   const int nch = static_cast<int>(e.channels.size());
   const float* src_ch[64];
   int src_frames = kBlockFrames;
@@ -133,24 +132,7 @@ void OfflineExecutor::move_audio(AudioEdge& e, std::span<const float* const> inp
       src_frames = out.frames();
     }
   }
-  if (!e.resampler) {
-    const int n = std::min(src_frames, dst.max_frames());
-    for (int k = 0; k < nch; ++k) std::copy_n(src_ch[k], n, dst.writable(k).data());
-    dst.set_frames(n);
-    return;
-  }
-  for (int f = 0; f < src_frames; ++f)
-    for (int k = 0; k < nch; ++k) e.interleaved_in[static_cast<size_t>(f * nch + k)] = src_ch[k][f];
-  // Never ask for more than the port holds: the converter keeps the rest for the next block.
-  const size_t room = std::min(e.interleaved_out.size(), static_cast<size_t>(dst.max_frames() * nch));
-  const size_t produced = e.resampler->process({e.interleaved_in.data(), static_cast<size_t>(src_frames * nch)},
-                                               {e.interleaved_out.data(), room});
-  const int n = std::min(static_cast<int>(produced), dst.max_frames());
-  for (int k = 0; k < nch; ++k) {
-    float* d = dst.writable(k).data();
-    for (int f = 0; f < n; ++f) d[f] = e.interleaved_out[static_cast<size_t>(f * nch + k)];
-  }
-  dst.set_frames(n);
+  fill_edge(e, src_ch, src_frames);
 }
 
 void OfflineExecutor::step(std::span<const float* const> input) {

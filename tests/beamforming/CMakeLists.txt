@@ -1,8 +1,7 @@
-pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(masa_beamforming_scenes STATIC far_field_scene.cpp)
 target_include_directories(masa_beamforming_scenes PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(masa_beamforming_scenes PRIVATE ${MASA_WARNINGS})
-target_link_libraries(masa_beamforming_scenes PUBLIC masa::array_geometry masa::runtime masa::dsp PRIVATE masa::speech_corpus PkgConfig::FFTW3)
+target_link_libraries(masa_beamforming_scenes PUBLIC masa::array_geometry masa::runtime masa::dsp PRIVATE masa::speech_corpus)
 
 masa_test(beamforming_tests
   SOURCES beamforming_test.cpp
@@ -17,7 +16,7 @@ masa_test(beamform_agent_tests
 # Allocation counting replaces the global operator new, so it gets a binary of its own.
 masa_test(beamform_alloc_tests
   SOURCES beamform_alloc_test.cpp
-  DEPS masa_agents masa_beamforming_scenes
+  DEPS masa_agents masa_beamforming_scenes masa_test_allocation_counter
   LABELS unit)
 
 masa_test(beamform_acceptance_tests

@@ -1,43 +1,12 @@
-// process() and the /theta callback of every beamformer agent allocate nothing: the global
-// operator new is replaced by a counting one, armed only around those calls after warm-up.
+// process() and the /theta callback of every beamformer agent allocate nothing: the tests'
+// allocation counter (operator new and malloc), armed only around those calls after warm-up.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
+#include "allocation_counter.hpp"
 #include "far_field_scene.hpp"
 #include "masa/runtime/array_config.hpp"
-
-namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_armed.load(std::memory_order_relaxed)) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (std::getenv("MASA_ALLOC_ABORT") != nullptr) std::abort();  // for a backtrace in gdb
-  }
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, std::align_val_t al) {
-  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t a = static_cast<std::size_t>(al);
-  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t al) { return operator new(n, al); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 TEST(BeamformAllocation, ProcessAndThetaCallbackAllocateNothing) {
   const auto array = masa::rt::load_array("aira3", MASA_SOURCE_DIR);
@@ -57,14 +26,15 @@ TEST(BeamformAllocation, ProcessAndThetaCallbackAllocateNothing) {
     long counted = 0;
     for (int b = 0; b < 38; ++b) {
       for (int c = 0; c < 3; ++c) p[static_cast<size_t>(c)] = mics[static_cast<size_t>(c)].data() + b * 1024;
-      const bool arm = b >= 4;  // warm-up: the first blocks may touch lazily created state
-      g_allocations = 0;
-      g_armed = arm;
+      // Warm-up: the first blocks may touch lazily created state. libsoxr (the 16 kHz stream)
+      // grows its internal FIFOs with realloc in the 4th and 5th block after configure or
+      // reset (measured with this counter, which sees malloc); from then on nothing.
+      const bool arm = b >= 6;
+      if (arm) masa::test::start_counting_allocations();
       if (b % 5 == 0) d.send_theta(static_cast<float>(b));
       if (b == 12) d.send_theta(NAN);
       d.step(p);
-      g_armed = false;
-      counted += g_allocations.load();
+      if (arm) counted += masa::test::stop_counting_allocations();
     }
     EXPECT_EQ(counted, 0) << type;
     EXPECT_GT(d.sizes.size(), 5u) << type;

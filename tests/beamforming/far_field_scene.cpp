@@ -1,7 +1,5 @@
 #include "far_field_scene.hpp"
 
-#include <fftw3.h>
-
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -12,6 +10,7 @@
 #include <stdexcept>
 
 #include "masa/core/angles.hpp"
+#include "masa/dsp/real_fft.hpp"
 #include "masa/dsp/resampler.hpp"
 #include "masa/messages/messages.hpp"
 #include "masa/speech_corpus/speech_corpus.hpp"
@@ -22,15 +21,14 @@ Channels far_field(const ArrayGeometry& array, std::span<const float> source, do
   const size_t n = source.size() + 2 * static_cast<size_t>(pad);
   size_t L = 1;
   while (L < n) L <<= 1;
-  std::vector<double> in(L, 0.0);
-  for (size_t i = 0; i < source.size(); ++i) in[static_cast<size_t>(pad) + i] = source[i];
+  masa::dsp::RealFftDouble fft(L);
+  std::fill(fft.time(), fft.time() + L, 0.0);
+  for (size_t i = 0; i < source.size(); ++i) fft.time()[static_cast<size_t>(pad) + i] = source[i];
   const size_t B = L / 2 + 1;
-  std::vector<std::complex<double>> spec(B), shifted(B);
-  std::vector<double> out(L);
-  fftw_plan fwd = fftw_plan_dft_r2c_1d(static_cast<int>(L), in.data(), reinterpret_cast<fftw_complex*>(spec.data()), FFTW_ESTIMATE);
-  fftw_plan inv =
-      fftw_plan_dft_c2r_1d(static_cast<int>(L), reinterpret_cast<fftw_complex*>(shifted.data()), out.data(), FFTW_ESTIMATE);
-  fftw_execute(fwd);
+  fft.forward();
+  const std::vector<std::complex<double>> spec(fft.freq(), fft.freq() + B);
+  std::complex<double>* shifted = fft.freq();
+  const double* out = fft.time();
   Channels result(static_cast<size_t>(array.mic_count()), std::vector<float>(n));
   for (int m = 0; m < array.mic_count(); ++m) {
     const double t = array.arrival_time(m, azimuth_deg);
@@ -39,28 +37,24 @@ Channels far_field(const ArrayGeometry& array, std::span<const float> source, do
       shifted[k] = spec[k] * std::polar(1.0, -2.0 * kPi * f * t);
     }
     shifted[B - 1] = 0.0;  // a fractional delay of the Nyquist bin is not real
-    fftw_execute(inv);
+    fft.inverse();
     for (size_t i = 0; i < n; ++i) result[static_cast<size_t>(m)][i] = static_cast<float>(out[i] / static_cast<double>(L));
   }
-  fftw_destroy_plan(fwd);
-  fftw_destroy_plan(inv);
   return result;
 }
 
 std::vector<float> band_limited(std::span<const float> x, double rate, double f_lo, double f_hi) {
   const size_t L = x.size();
-  std::vector<double> in(x.begin(), x.end()), out(L);
-  std::vector<std::complex<double>> spec(L / 2 + 1);
-  fftw_plan fwd = fftw_plan_dft_r2c_1d(static_cast<int>(L), in.data(), reinterpret_cast<fftw_complex*>(spec.data()), FFTW_ESTIMATE);
-  fftw_plan inv = fftw_plan_dft_c2r_1d(static_cast<int>(L), reinterpret_cast<fftw_complex*>(spec.data()), out.data(), FFTW_ESTIMATE);
-  fftw_execute(fwd);
-  for (size_t k = 0; k < spec.size(); ++k) {
+  masa::dsp::RealFftDouble fft(L);
+  std::copy(x.begin(), x.end(), fft.time());
+  fft.forward();
+  std::complex<double>* spec = fft.freq();
+  for (size_t k = 0; k < fft.bins(); ++k) {
     const double f = static_cast<double>(k) * rate / static_cast<double>(L);
     if (f < f_lo || f > f_hi) spec[k] = 0.0;
   }
-  fftw_execute(inv);
-  fftw_destroy_plan(fwd);
-  fftw_destroy_plan(inv);
+  fft.inverse();
+  const double* out = fft.time();
   std::vector<float> y(L);
   for (size_t i = 0; i < L; ++i) y[i] = static_cast<float>(out[i] / static_cast<double>(L));
   return y;

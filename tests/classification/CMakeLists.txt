@@ -14,10 +14,10 @@ masa_test(test_freqselect_agent
   SOURCES test_freqselect_agent.cpp
   DEPS masa_agents masa::runtime masa::urban_sounds masa::speech_corpus
   LABELS integration TIMEOUT 120)
-# process() and the timers allocate nothing: global operator new is counted in this binary.
+# process() and the timers allocate nothing (tests/support allocation counter).
 masa_test(test_freqselect_allocation
   SOURCES test_freqselect_allocation.cpp
-  DEPS masa_agents masa::runtime masa::urban_sounds
+  DEPS masa_agents masa::runtime masa::urban_sounds masa_test_allocation_counter
   LABELS unit TIMEOUT 60)
 # soundloc with and without freqselect's masks on a talker + car horn scene (docs/results/freqselect.md).
 add_executable(freqselect_scene_eval freqselect_scene_eval.cpp ${CMAKE_SOURCE_DIR}/tests/localization/far_field.cpp)

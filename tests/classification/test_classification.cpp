@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+#include <thread>
 #include <unistd.h>
 
 #include "masa/classification/audio_to_mfcc.hpp"
@@ -285,6 +286,27 @@ TEST(UrbanClassifier, TrainsSavesLoadsAndMatchesLibsvm) {
     ok += p == yt[i];
   }
   EXPECT_GE(ok, 85);
+  fs::remove_all(dir);
+}
+
+// libsvm loads models through static buffers: `masa doa-protocol -j 2` loading freqselect's
+// model on two threads at once corrupted the heap. Loads are serialised now.
+TEST(UrbanClassifier, LoadsOnSeveralThreadsAtOnce) {
+  std::vector<std::vector<float>> x;
+  std::vector<int> y;
+  toy_problem(x, y, 150, 1);
+  const auto dir = temp_dir("threads");
+  UrbanClassifier::train(x, y, {"a", "b", "c"}, tiny_features(), SvmTrainParams{}).save(dir / "toy.model");
+  const size_t expected = UrbanClassifier::load(dir / "toy.model").support_vectors();
+  std::vector<std::thread> threads;
+  std::vector<size_t> got(4, 0);
+  for (size_t t = 0; t < got.size(); ++t) {
+    threads.emplace_back([&, t] {
+      for (int k = 0; k < 25; ++k) got[t] = UrbanClassifier::load(dir / "toy.model").support_vectors();
+    });
+  }
+  for (auto& th : threads) th.join();
+  for (size_t n : got) EXPECT_EQ(n, expected);
   fs::remove_all(dir);
 }
 

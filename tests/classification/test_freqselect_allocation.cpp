@@ -1,33 +1,16 @@
 // freqselect's real-time path — process() and its timers (classification included) — allocates
-// nothing once running: global operator new is counted in this binary. libsvm itself is not on
+// nothing once running (the tests' allocation counter: operator new and malloc). libsvm itself is not on
 // this path: the agent evaluates the loaded model's decision functions from dense copies.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <new>
 
+#include "allocation_counter.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/offline_executor.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "masa/urban_sounds/urban_sounds.hpp"
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace masa;
 using namespace masa::rt;
@@ -59,11 +42,9 @@ TEST(FreqSelectAllocation, ProcessAndTimersAllocateNothing) {
     exec.step(std::span<const float* const>(&p, 1));
   };
   for (size_t b = 0; b < 10; ++b) step(b);  // warm-up (no prediction yet: the window is not full)
-  allocations = 0;
-  counting = true;
+  masa::test::start_counting_allocations();
   for (size_t b = 10; b < blocks; ++b) step(b);
-  counting = false;
-  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
   auto& h = *g.find_agent("freqselect");
   uint64_t predictions = 0, silent = 0, changes = 0;
   for (auto& c : h.declaration().counters()) {
@@ -77,10 +58,9 @@ TEST(FreqSelectAllocation, ProcessAndTimersAllocateNothing) {
 }
 
 TEST(FreqSelectAllocation, CounterSeesAllocations) {
-  allocations = 0;
-  counting = true;
-  auto* v = new std::vector<int>(10);
-  counting = false;
+  masa::test::start_counting_allocations();
+  std::vector<int>* volatile v = new std::vector<int>(10);  // volatile: the pair may not be elided
+  const long n = masa::test::stop_counting_allocations();
   delete v;
-  EXPECT_GE(allocations.load(), 2);
+  EXPECT_GE(n, 2);
 }

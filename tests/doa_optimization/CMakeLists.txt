@@ -20,10 +20,10 @@ masa_test(test_doaoptimizer_agents
   SOURCES test_doaoptimizer_agents.cpp doaopt_test_agents.cpp
   DEPS masa_agents masa::runtime masa::doa_optimization
   LABELS integration TIMEOUT 120)
-# Callbacks, timers and the library allocate nothing once running (global operator new counted).
+# Callbacks, timers and the library allocate nothing once running (tests/support allocation counter).
 masa_test(test_doaoptimizer_allocation
   SOURCES test_doaoptimizer_allocation.cpp doaopt_test_agents.cpp
-  DEPS masa_agents masa::runtime masa::doa_optimization
+  DEPS masa_agents masa::runtime masa::doa_optimization masa_test_allocation_counter
   LABELS unit TIMEOUT 60)
 # The synthetic protocol at the default parameters (a regression guard on docs/results/doaoptimizer.md).
 masa_test(test_doaopt_protocol

@@ -1,31 +1,14 @@
 // The doaoptimizer's callbacks and timer, the dummy's, and the library calls allocate nothing
-// once running: global operator new is counted in this binary.
+// once running (the tests' allocation counter: operator new and malloc).
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
+#include "allocation_counter.hpp"
 #include "doaopt_test_agents.hpp"
 #include "masa/doa_optimization/doa_corrector.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/offline_executor.hpp"
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace masa;
 using namespace masa::rt;
@@ -48,11 +31,9 @@ agents:
   std::vector<float> in(kBlockFrames, 0.0f);
   const float* p = in.data();
   for (int i = 0; i < 500; ++i) exec.step({&p, 1});  // warm-up: ~10 s, windows and merges running
-  allocations = 0;
-  counting = true;
+  masa::test::start_counting_allocations();
   for (int i = 0; i < 3000; ++i) exec.step({&p, 1});  // ~64 s
-  counting = false;
-  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
   // The steps did real work: windows closed, θ went out from both agents.
   EXPECT_GT(g.find_agent("opt")->stats().messages_published, 100u);
   EXPECT_GT(g.find_agent("dummy")->stats().messages_published, 300u);
@@ -65,24 +46,21 @@ TEST(DoaOptimizerAllocation, LibraryCallsAllocateNothing) {
   corr.configure(p);
   corr.reset(0.0);
   const float d[2] = {10.0f, -40.0f}, c[2] = {8.0f, 3.0f};
-  allocations = 0;
-  counting = true;
+  masa::test::start_counting_allocations();
   double t = 0.0;
   for (int k = 0; k < 2000; ++k, t += 0.2) {
     corr.on_estimates(d, c, t);
     if (k % 8 == 0) corr.on_quality(0.8 + 0.01 * (k % 3), t);
     corr.tick(t);
   }
-  counting = false;
-  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
   EXPECT_GT(corr.counters().windows, 200u);
 }
 
 TEST(DoaOptimizerAllocation, CounterSeesAllocations) {
-  allocations = 0;
-  counting = true;
-  auto* v = new std::vector<int>(10);
-  counting = false;
+  masa::test::start_counting_allocations();
+  std::vector<int>* volatile v = new std::vector<int>(10);  // volatile: the pair may not be elided
+  const long n = masa::test::stop_counting_allocations();
   delete v;
-  EXPECT_GE(allocations.load(), 1);
+  EXPECT_GE(n, 1);
 }

@@ -11,7 +11,7 @@ masa_test(demucs_agent_tests
 # Counting allocations replaces operator new and malloc: a binary of its own.
 masa_test(demucs_alloc_tests
   SOURCES test_demucs_allocation.cpp
-  DEPS masa::agents masa::enhancement
+  DEPS masa::agents masa::enhancement masa_test_allocation_counter
   LABELS unit)
 
 # masa convert-demucs end to end (exit codes, messages, the written file).

@@ -2,7 +2,7 @@
 // nothing in steady state (operator new and malloc counted).
 #include <gtest/gtest.h>
 
-#include "../nn/alloc_counter.inc"
+#include "allocation_counter.hpp"
 #include "agent_harness.hpp"
 #include "masa/enhancement/lstm_mask.hpp"
 
@@ -22,11 +22,9 @@ void run(const std::string& type, enhancement::DemucsConfig c, bool streaming) {
   m.data.assign(std::span<const float>(x.data(), x.size()));
   m.size = static_cast<uint16_t>(x.size());
   for (int k = 0; k < 12; ++k) h.deliver(m);  // warm-up: three blocks, output flowing
-  alloc_count = 0;
-  alloc_counting = true;
+  masa::test::start_counting_allocations();
   for (int k = 0; k < 24; ++k) h.deliver(m);  // six more blocks
-  alloc_counting = false;
-  EXPECT_EQ(alloc_count.load(), 0) << type << (streaming ? " streaming" : " blocks");
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0) << type << (streaming ? " streaming" : " blocks");
   EXPECT_GE(h.sink.count, 29u) << type;
 }
 }  // namespace
@@ -47,11 +45,9 @@ TEST(LstmMaskAllocation, CallbacksAllocateNothing) {
     m.data.assign(std::span<const float>(x.data(), x.size()));
     m.size = static_cast<uint16_t>(x.size());
     for (int k = 0; k < 4; ++k) h.deliver(m);  // warm-up: output flowing
-    alloc_count = 0;
-    alloc_counting = true;
+    masa::test::start_counting_allocations();
     for (int k = 0; k < 20; ++k) h.deliver(m);
-    alloc_counting = false;
-    EXPECT_EQ(alloc_count.load(), 0) << type;
+    EXPECT_EQ(masa::test::stop_counting_allocations(), 0) << type;
     EXPECT_GE(h.sink.count, 20u) << type;
   }
 }

@@ -11,6 +11,7 @@
 
 #include <pthread.h>
 
+#include "allocation_counter.hpp"
 #include "live_test_support.hpp"
 #include "masa/live/jack_session.hpp"
 #include "masa/live/live_executor.hpp"
@@ -20,9 +21,6 @@
 #include "masa/runtime/offline_executor.hpp"
 #include "test_agents.hpp"
 
-// Allocations made on one watched thread (the JACK process thread); alloc_counter.cpp.
-extern std::atomic<unsigned long> g_watched;
-extern std::atomic<uint64_t> g_watched_allocs;
 
 using namespace masa;
 
@@ -86,7 +84,7 @@ TEST(LiveExecutor, PlayedFileReachesAgentsAndComesBackOutWhileTopicsFlow) {
   ASSERT_EQ(exec.input_ports().size(), 3u);
   ASSERT_EQ(exec.output_ports().size(), 3u);
   EXPECT_EQ(exec.output_ports()[0], "masa_live_test:test_block_probe_out_1");
-  g_watched = exec.process_thread();
+  masa::test::watch_thread_allocations(static_cast<pthread_t>(exec.process_thread()));
 
   live::PortRecorder rec("masa_rec_test", exec.output_ports(), ::testing::TempDir() + "/live_out.wav");
   rec.start();
@@ -96,7 +94,7 @@ TEST(LiveExecutor, PlayedFileReachesAgentsAndComesBackOutWhileTopicsFlow) {
   while (!player.finished()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   rec.stop();
-  g_watched = 0;
+  const long process_thread_allocations = masa::test::unwatch_thread_allocations();
   exec.stop();
 
   const auto st = exec.statistics();
@@ -110,7 +108,7 @@ TEST(LiveExecutor, PlayedFileReachesAgentsAndComesBackOutWhileTopicsFlow) {
   // Topics between worker threads: 20 messages/s for ≥ 2 s.
   EXPECT_GE(counter(st, "test_doa_sink", "theta_est_received"), 35u);
   EXPECT_GE(counter(st, "test_doa_sink", "theta_received"), 35u);
-  EXPECT_EQ(g_watched_allocs.load(), 0u) << "the JACK process callback allocated";
+  EXPECT_EQ(process_thread_allocations, 0) << "the JACK process callback allocated";
   std::printf("live test: %llu periods, %llu xruns\n", static_cast<unsigned long long>(periods),
               static_cast<unsigned long long>(st["xruns"].get<uint64_t>()));
 

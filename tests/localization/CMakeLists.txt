@@ -8,10 +8,10 @@ masa_test(test_soundloc_agent
   SOURCES test_soundloc_agent.cpp far_field.cpp
   DEPS masa_agents masa_test_agents masa::runtime masa::localization
   LABELS integration TIMEOUT 120)
-# process() allocates nothing: global operator new is counted in this binary.
+# process() allocates nothing (tests/support allocation counter).
 masa_test(test_soundloc_allocation
   SOURCES test_soundloc_allocation.cpp far_field.cpp
-  DEPS masa_agents masa::runtime masa::localization
+  DEPS masa_agents masa::runtime masa::localization masa_test_allocation_counter
   LABELS unit TIMEOUT 60)
 # Scores soundloc on scene directories from `masa sim` (docs/results/soundloc.md).
 add_executable(soundloc_eval soundloc_eval_main.cpp scene_eval.cpp)

@@ -1,30 +1,13 @@
 // soundloc's real-time path — process(), its /doafrequencies callback and its publishing
-// timers — allocates nothing once running: global operator new is counted in this binary.
+// timers — allocates nothing once running (the tests' allocation counter: operator new and malloc).
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
+#include "allocation_counter.hpp"
 #include "far_field.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "soundloc_harness.hpp"
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace masa;
 using namespace masa::rt;
@@ -57,8 +40,7 @@ TEST(SoundLocAllocation, ProcessCallbacksAndTimersAllocateNothing) {
   // Messages built before counting; delivering them is part of what is counted.
   msg::Frequencies f1, f2;
   for (float v : {999.0f, 2005.0f, NAN, -1.0f}) f1.w.push_back(v);
-  allocations = 0;
-  counting = true;
+  masa::test::start_counting_allocations();
   for (size_t b = 20; b < blocks; ++b) {
     step(b);
     if (b == 100) {
@@ -68,8 +50,7 @@ TEST(SoundLocAllocation, ProcessCallbacksAndTimersAllocateNothing) {
       for (auto& s : h.declaration().subscriptions()) s->deliver(&f2, MessageInfo{});
     }
   }
-  counting = false;
-  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
   // The run did real work.
   EXPECT_GT(h.stats().messages_published, 50u);
   uint64_t coherent = 0;
@@ -79,10 +60,9 @@ TEST(SoundLocAllocation, ProcessCallbacksAndTimersAllocateNothing) {
 }
 
 TEST(SoundLocAllocation, CounterSeesAllocations) {
-  allocations = 0;
-  counting = true;
-  auto* v = new std::vector<int>(10);
-  counting = false;
+  masa::test::start_counting_allocations();
+  std::vector<int>* volatile v = new std::vector<int>(10);  // volatile: the pair may not be elided
+  const long n = masa::test::stop_counting_allocations();
   delete v;
-  EXPECT_GE(allocations.load(), 2);
+  EXPECT_GE(n, 2);
 }

@@ -6,5 +6,5 @@ masa_test(nn_tests
 # Counting allocations replaces the global operator new and malloc, so it gets its own binary.
 masa_test(nn_alloc_tests
   SOURCES test_nn_allocation.cpp
-  DEPS masa::nn
+  DEPS masa::nn masa_test_allocation_counter
   LABELS unit)

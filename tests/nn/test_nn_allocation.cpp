@@ -1,10 +1,11 @@
 // Steady-state calls of every layer allocate nothing (operator new and malloc both counted).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <random>
 #include <vector>
 
-#include "alloc_counter.inc"
+#include "allocation_counter.hpp"
 #include "masa/nn/layers.hpp"
 
 using namespace masa::nn;
@@ -22,14 +23,13 @@ Tensor rnd(std::vector<int64_t> shape) {
 }  // namespace
 
 TEST(NnAllocation, CounterSeesMallocAndNew) {
-  alloc_count = 0;
-  alloc_counting = true;
-  void* p = std::malloc(100);
-  auto* q = new int(3);
-  alloc_counting = false;
+  masa::test::start_counting_allocations();
+  void* volatile p = std::malloc(100);  // volatile: the compiler may not elide the pairs
+  int* volatile q = new int(3);
+  const long n = masa::test::stop_counting_allocations();
   std::free(p);
   delete q;
-  EXPECT_EQ(alloc_count.load(), 2);
+  EXPECT_EQ(n, 2);
 }
 
 TEST(NnAllocation, LayersAllocateNothingAfterReserve) {
@@ -85,9 +85,7 @@ TEST(NnAllocation, LayersAllocateNothingAfterReserve) {
     glu(x.data(), C / 2, n, y.data());
   };
   step(T);  // warm-up (first-call statics such as Eigen's cache-size query)
-  alloc_count = 0;
-  alloc_counting = true;
+  masa::test::start_counting_allocations();
   for (int n : {T, 1, 7, 100, 333, T}) step(n);
-  alloc_counting = false;
-  EXPECT_EQ(alloc_count.load(), 0);
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
 }

@@ -1,6 +1,6 @@
 // onlinesqa's message callback and process() allocate nothing once running, offline (waiting for
 // the worker at the deadline) and live, with windows completing, estimated and published inside
-// the counted stretch. The counter sees every thread, so the worker's estimate is covered too.
+// the counted stretch. Counted on every thread, so the worker's estimate is covered too.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -39,7 +39,7 @@ TEST_P(OnlineSqaAllocation, CallbackAndProcessAllocateNothing) {
   }
   ASSERT_GE(h.count, 3u);
   const size_t before = h.count;
-  test::start_counting_allocations();
+  test::start_counting_allocations(test::CountOn::every_thread);
   while (h.block < 2600) {
     h.step(x);  // to ~27.7 s: 16 more windows
     pace();
@@ -54,7 +54,7 @@ INSTANTIATE_TEST_SUITE_P(OfflineAndLive, OnlineSqaAllocation, ::testing::Values(
 
 TEST(OnlineSqaAllocationCounter, SeesAllocations) {
   test::start_counting_allocations();
-  auto* v = new std::vector<int>(10);
+  std::vector<int>* volatile v = new std::vector<int>(10);  // volatile: the pair may not be elided
   const long n = test::stop_counting_allocations();
   delete v;
   EXPECT_GE(n, 1);

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "../nn/alloc_counter.inc"
+#include "allocation_counter.hpp"
 #include "masa/quality_estimation/qe_small.hpp"
 
 using namespace masa;
@@ -22,12 +22,10 @@ TEST(QeSmallAllocation, ProcessAllocatesNothing) {
   const std::span<const float> all(x), part = all.first(17777);
   (void)qe.process(all);  // warm-up outside the count is not needed, but mirrors the agent's first call
 
-  alloc_count = 0;
-  alloc_counting = true;
+  masa::test::start_counting_allocations();
   const auto a = qe.process(all);
   const auto b = qe.process(part);
   const auto c = qe.process(all.first(400));
-  alloc_counting = false;
-  EXPECT_EQ(alloc_count.load(), 0);
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
   EXPECT_TRUE(std::isfinite(a.stoi + b.stoi + c.stoi));
 }

@@ -8,7 +8,7 @@ masa_test(test_offline_executor
   LABELS unit)
 masa_test(test_realtime_allocation
   SOURCES test_realtime_allocation.cpp
-  DEPS masa::runtime masa_test_agents masa_agents
+  DEPS masa::runtime masa_test_agents masa_agents masa_test_allocation_counter
   LABELS unit)
 masa_test(test_masa_cli
   SOURCES test_masa_cli.cpp

@@ -102,6 +102,35 @@ TEST_F(MasaRun, WritesAudioTopicsAndManifest) {
   EXPECT_FALSE(m["git_hash"].get<std::string>().empty());
 }
 
+// A set that publishes no /theta for a whole scene is a defect: four talkers, none in front
+// of the array, so soundloc's DOAs never pass the optimizer's intake; DOACorrection still
+// steers from the first block, at the set's waiting steering, and says how long it waited.
+TEST_F(MasaRun, DoaCorrectionSteersFromTheStartWhenNoTalkerIsInFront) {
+  std::ofstream(dir_ / "four.yaml") << R"({"description": "four talkers, none in front", "seed": 4, "duration_s": 8,
+ "array": "aira3", "array_position": [2.5, 2.2, 1.2], "room": {"size": [5.2, 4.3, 2.8], "rt60": 0.3},
+ "noise": {"sensor_snr_db": 40},
+ "sources": [{"id": "target", "role": "target", "class": "speech", "voice": "ru", "azimuth": 100, "distance": 1.2},
+             {"id": "t2", "role": "interferer", "class": "speech", "voice": "ru", "azimuth": 160, "distance": 1.3},
+             {"id": "t3", "role": "interferer", "class": "speech", "voice": "ru", "azimuth": -100, "distance": 1.1},
+             {"id": "t4", "role": "interferer", "class": "speech", "voice": "ru", "azimuth": -150, "distance": 1.4}]})";
+  const Result sim = masa_cmd("sim --spec " + (dir_ / "four.yaml").string() + " --out " + (dir_ / "scene").string() + " -q");
+  ASSERT_EQ(sim.code, 0) << sim.output;
+  const Result r = masa_cmd(run_args(dir_ / "scene/mixture.wav", "--set soundloc.max_sources=4", "DOACorrection"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream lines(dir_ / "out/topics/theta.jsonl");
+  std::vector<std::pair<double, double>> theta;
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    theta.emplace_back(j["t"].get<double>(), j["msg"]["data"].get<double>());
+  }
+  ASSERT_GE(theta.size(), 5u) << "no /theta for an 8-s scene";
+  EXPECT_LT(theta.front().first, 0.05);  // the first block
+  for (const auto& [t, v] : theta) EXPECT_DOUBLE_EQ(v, 15.0) << "at " << t;  // nothing in front: it waits
+  const auto m = nlohmann::json::parse(std::ifstream(dir_ / "out/manifest.json"));
+  EXPECT_GE(m["statistics"]["doaoptimizer"]["counters"]["waiting_periods"].get<int>(), 4) << m["statistics"]["doaoptimizer"].dump();
+}
+
 TEST_F(MasaRun, MissingInput) {
   const Result r = masa_cmd(run_args(dir_ / "nope.wav"));
   EXPECT_EQ(r.code, 1);

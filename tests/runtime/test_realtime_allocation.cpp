@@ -4,26 +4,11 @@
 
 #include <atomic>
 #include <cstdlib>
-#include <new>
+#include <thread>
 
+#include "allocation_counter.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/offline_executor.hpp"
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace masa::rt;
 
@@ -55,21 +40,60 @@ topics:
   std::vector<const float*> ptrs;
   for (auto& c : in) ptrs.push_back(c.data());
   for (int i = 0; i < 20; ++i) exec.step(ptrs);  // warm-up
-  allocations = 0;
-  counting = true;
+  masa::test::start_counting_allocations();
   for (int i = 0; i < 500; ++i) exec.step(ptrs);
-  counting = false;
-  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
   // The steps did real work: messages moved and timers fired.
   EXPECT_GT(g.find_agent("lm")->stats().timer_fires, 200u);
   EXPECT_GT(g.find_agent("b")->stats().messages_received, 400u);
 }
 
 TEST(RealtimeAllocation, CounterSeesAllocations) {
-  allocations = 0;
-  counting = true;
-  auto* v = new std::vector<int>(10);
-  counting = false;
+  masa::test::start_counting_allocations();
+  std::vector<int>* volatile v = new std::vector<int>(10);  // volatile: the pair may not be elided
+  void* volatile m = std::malloc(64);  // the C allocation functions count too (Eigen, libsvm, FFTW use them)
+  const long n = masa::test::stop_counting_allocations();
   delete v;
-  EXPECT_GE(allocations.load(), 2);
+  std::free(m);
+  EXPECT_GE(n, 3);
+}
+
+TEST(RealtimeAllocation, CounterIsArmedPerThreadOrWatchesOne) {
+  // A thread that allocates three times when told to, then says so.
+  struct Worker {
+    std::atomic<int> stage{0};
+    std::thread t{[this] {
+      while (stage.load() < 1) std::this_thread::yield();
+      for (int k = 0; k < 3; ++k) {
+        void* volatile p = std::malloc(16);  // volatile: the pair may not be elided
+        std::free(p);
+      }
+      stage.store(2);
+    }};
+    void run_and_join() {
+      stage.store(1);
+      while (stage.load() < 2) std::this_thread::yield();
+      t.join();
+    }
+  };
+  {
+    Worker w;  // armed on this thread: the worker's allocations do not count
+    masa::test::start_counting_allocations();
+    w.run_and_join();
+    EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
+  }
+  {
+    Worker w;
+    masa::test::start_counting_allocations(masa::test::CountOn::every_thread);
+    w.run_and_join();
+    EXPECT_EQ(masa::test::stop_counting_allocations(), 3);
+  }
+  {
+    Worker w;  // watching the worker: its allocations count, this thread's do not
+    masa::test::watch_thread_allocations(w.t.native_handle());
+    void* volatile mine = std::malloc(8);
+    std::free(mine);
+    w.run_and_join();
+    EXPECT_EQ(masa::test::unwatch_thread_allocations(), 3);
+  }
 }

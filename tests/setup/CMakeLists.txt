@@ -23,3 +23,14 @@ set_tests_properties(DocsCiteOnlyTheRepository PROPERTIES LABELS unit TIMEOUT 60
 add_test(NAME InstalledMasaRunsTheDemoFromItsPrefix
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh" "${CMAKE_BINARY_DIR}")
 set_tests_properties(InstalledMasaRunsTheDemoFromItsPrefix PROPERTIES LABELS integration TIMEOUT 300)
+
+# One FFT: FFTW is planned only in libs/dsp (RealFft); the check fails on a tree that plans elsewhere.
+add_test(NAME FftwIsPlannedOnlyInLibsDsp COMMAND bash "${MASA_SOURCE_DIR}/scripts/check_fftw_plans.sh" "${MASA_SOURCE_DIR}")
+set_tests_properties(FftwIsPlannedOnlyInLibsDsp PROPERTIES LABELS unit TIMEOUT 60)
+set(fftw_tree "${CMAKE_CURRENT_BINARY_DIR}/fftw_tree")
+file(MAKE_DIRECTORY "${fftw_tree}/libs/dsp" "${fftw_tree}/libs/other")
+file(WRITE "${fftw_tree}/libs/dsp/ok.cpp" "void* p = fftwf_plan_dft_r2c_1d(8, 0, 0, 0);\n")
+file(WRITE "${fftw_tree}/libs/other/bad.cpp" "void* q = fftw_plan_dft_c2r_1d(8, 0, 0, 0);\n")
+add_test(NAME FftwPlanCheckRefusesAPlanOutsideLibsDsp COMMAND bash "${MASA_SOURCE_DIR}/scripts/check_fftw_plans.sh" "${fftw_tree}")
+set_tests_properties(FftwPlanCheckRefusesAPlanOutsideLibsDsp PROPERTIES LABELS unit TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "libs/other/bad.cpp:1:" FAIL_REGULAR_EXPRESSION "ok.cpp")

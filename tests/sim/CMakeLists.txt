@@ -1,15 +1,13 @@
-# The test helpers use double-precision FFTW (independent of the simulator's float one).
-pkg_check_modules(FFTW3D REQUIRED IMPORTED_TARGET fftw3)
 masa_test(test_sim_unit
   SOURCES test_image_source.cpp test_rt60.cpp test_noise.cpp test_scene.cpp test_random_scene.cpp test_tdoa.cpp
-  DEPS masa::sim masa::core masa::array_geometry masa::runtime PkgConfig::FFTW3D
+  DEPS masa::sim masa::core masa::array_geometry masa::runtime masa::dsp
   TIMEOUT 600
   LABELS unit)
 
 # Presets, spec parsing and the `masa sim` command (in-process parser, the binary for runs).
 masa_test(test_sim_cli
   SOURCES test_sim_cli.cpp
-  DEPS masa_cli masa_agents PkgConfig::FFTW3D
+  DEPS masa_cli masa_agents masa::dsp
   TIMEOUT 900
   LABELS integration)
 target_compile_definitions(test_sim_cli PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")

@@ -2,14 +2,14 @@
 // Helpers shared by the simulator tests: GCC-PHAT with sub-sample peak search, and text checks.
 #include <gtest/gtest.h>
 
-#include <fftw3.h>
-
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <span>
 #include <string>
 #include <vector>
+
+#include "masa/dsp/real_fft.hpp"
 
 #define EXPECT_THAT_TEXT(text, part) \
   EXPECT_NE(std::string(text).find(part), std::string::npos) << "'" << (text) << "' lacks '" << (part) << "'"
@@ -23,31 +23,27 @@ inline double gcc_phat_delay(std::span<const float> a, std::span<const float> b,
   const size_t n0 = std::min(a.size(), b.size());
   size_t n = 1;
   while (n < 2 * n0) n <<= 1;
-  std::vector<double> ta(n, 0.0), tb(n, 0.0);
-  std::copy(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(n0), ta.begin());
-  std::copy(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n0), tb.begin());
-  std::vector<std::complex<double>> fa(n / 2 + 1), fb(n / 2 + 1);
-  fftw_plan pa =
-      fftw_plan_dft_r2c_1d(static_cast<int>(n), ta.data(), reinterpret_cast<fftw_complex*>(fa.data()), FFTW_ESTIMATE);
-  fftw_plan pb =
-      fftw_plan_dft_r2c_1d(static_cast<int>(n), tb.data(), reinterpret_cast<fftw_complex*>(fb.data()), FFTW_ESTIMATE);
-  fftw_execute(pa);
-  fftw_execute(pb);
-  fftw_destroy_plan(pa);
-  fftw_destroy_plan(pb);
+  masa::dsp::RealFftDouble ta(n), tb(n);
+  std::fill(ta.time(), ta.time() + n, 0.0);
+  std::fill(tb.time(), tb.time() + n, 0.0);
+  std::copy(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(n0), ta.time());
+  std::copy(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n0), tb.time());
+  ta.forward();
+  tb.forward();
+  const std::complex<double>* fa = ta.freq();
+  const std::complex<double>* fb = tb.freq();
   const size_t nu = n * static_cast<size_t>(upsample);
-  std::vector<std::complex<double>> cross(nu / 2 + 1, 0.0);
-  for (size_t k = 0; k < fa.size(); ++k) {
+  masa::dsp::RealFftDouble up(nu);
+  std::complex<double>* cross = up.freq();
+  std::fill(cross, cross + up.bins(), std::complex<double>(0.0));
+  for (size_t k = 0; k < ta.bins(); ++k) {
     const std::complex<double> c = fb[k] * std::conj(fa[k]);
     const double mag = std::abs(c);
     cross[k] = mag > 1e-20 ? c / mag : 0.0;
   }
   cross[n / 2] *= 0.5;  // the old Nyquist bin is split between +/- frequencies
-  std::vector<double> r(nu);
-  fftw_plan pi = fftw_plan_dft_c2r_1d(static_cast<int>(nu), reinterpret_cast<fftw_complex*>(cross.data()), r.data(),
-                                      FFTW_ESTIMATE);
-  fftw_execute(pi);
-  fftw_destroy_plan(pi);
+  up.inverse();
+  const double* r = up.time();
   const long lim = static_cast<long>(max_lag * upsample);
   double best = -1e300;
   long arg = 0;

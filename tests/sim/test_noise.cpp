@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "masa/dsp/real_fft.hpp"
 #include "masa/sim/noise.hpp"
 #include "masa/sim/scene.hpp"
 #include "sim_test_support.hpp"
@@ -22,16 +23,14 @@ double band_power(const std::vector<float>& x, int fs, double f0, double f1) {
   const auto coh = estimate_coherence(y, y, frame);  // (unused: checks the estimator runs on equal inputs)
   (void)coh;
   std::vector<double> psd(frame / 2 + 1, 0.0);
-  std::vector<double> buf(frame);
-  std::vector<std::complex<double>> spec(frame / 2 + 1);
-  fftw_plan p = fftw_plan_dft_r2c_1d(static_cast<int>(frame), buf.data(), reinterpret_cast<fftw_complex*>(spec.data()),
-                                     FFTW_ESTIMATE);
+  masa::dsp::RealFftDouble fft(frame);
+  double* buf = fft.time();
+  const std::complex<double>* spec = fft.freq();
   for (size_t a = 0; a + frame <= x.size(); a += frame) {
     for (size_t i = 0; i < frame; ++i) buf[i] = x[a + i] * (0.5 - 0.5 * std::cos(2.0 * 3.14159265358979 * i / frame));
-    fftw_execute(p);
-    for (size_t k = 0; k < spec.size(); ++k) psd[k] += std::norm(spec[k]);
+    fft.forward();
+    for (size_t k = 0; k < fft.bins(); ++k) psd[k] += std::norm(spec[k]);
   }
-  fftw_destroy_plan(p);
   double acc = 0.0;
   for (size_t k = 0; k < psd.size(); ++k) {
     const double f = static_cast<double>(k) * fs / frame;

@@ -1,4 +1,3 @@
-#include <fftw3.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -8,6 +7,7 @@
 #include <map>
 #include <numeric>
 
+#include "masa/dsp/real_fft.hpp"
 #include "masa/urban_sounds/urban_sounds.hpp"
 
 using masa::urban::all_classes;
@@ -20,19 +20,18 @@ namespace {
 // Welch power spectrum (Hann, 50 % overlap), bins 0..nfft/2.
 std::vector<double> power_spectrum(const std::vector<float>& x, size_t nfft) {
   std::vector<double> psd(nfft / 2 + 1, 0.0);
-  std::vector<float> in(nfft);
-  std::vector<fftwf_complex> out(nfft / 2 + 1);
-  fftwf_plan plan = fftwf_plan_dft_r2c_1d(static_cast<int>(nfft), in.data(), out.data(), FFTW_ESTIMATE);
+  masa::dsp::RealFft fft(nfft);
+  float* in = fft.time();
+  const std::complex<float>* out = fft.freq();
   size_t frames = 0;
   for (size_t start = 0; start + nfft <= x.size(); start += nfft / 2) {
     for (size_t i = 0; i < nfft; ++i) {
       in[i] = x[start + i] * static_cast<float>(0.5 - 0.5 * std::cos(2 * M_PI * static_cast<double>(i) / nfft));
     }
-    fftwf_execute(plan);
-    for (size_t k = 0; k < psd.size(); ++k) psd[k] += double(out[k][0]) * out[k][0] + double(out[k][1]) * out[k][1];
+    fft.forward();
+    for (size_t k = 0; k < psd.size(); ++k) psd[k] += double(out[k].real()) * out[k].real() + double(out[k].imag()) * out[k].imag();
     ++frames;
   }
-  fftwf_destroy_plan(plan);
   for (auto& v : psd) v /= std::max<size_t>(frames, 1);
   return psd;
 }

@@ -16,10 +16,9 @@ target_link_libraries(masa-demucs-torch-checkpoint PRIVATE masa_demucs_torch)
 if(MASA_BUILD_TESTS)
   masa_test(demucs_torch_parity_tests
     SOURCES parity_test.cpp lstm_mask_parity_test.cpp
-    DEPS masa_demucs_torch
-    # One label only: masa_test forwards LABELS through gtest_discover_tests' PROPERTIES, where a
-    # second list item would be read as a property name. These tests need libtorch and take
-    # 2–30 s each on a loaded 2-core box (each process loads libtorch).
+    DEPS masa_demucs_torch masa::subprocess
+    # These tests need libtorch and take 2–30 s each on a loaded 2-core box (each process loads
+    # libtorch).
     LABELS libtorch
     TIMEOUT 120)
   target_compile_definitions(demucs_torch_parity_tests PRIVATE

@@ -15,6 +15,7 @@
 #include "masa/enhancement/demucs_convert.hpp"
 #include "masa/nn/safetensors.hpp"
 #include "masa/nn/torch_checkpoint.hpp"
+#include "masa/subprocess/subprocess.hpp"
 
 using namespace masa;
 using enhancement::DemucsConfig;
@@ -176,9 +177,9 @@ TEST(DemucsRandomInit, SpreadMatchesLibtorch) {
 TEST(TorchCheckpoint, LibtorchWrittenStateDictConverts) {
   for (const char* arch : {"demucs", "demucsmix"}) {
     const auto th = tmp(std::string(arch) + ".th"), ref = tmp(std::string(arch) + "_ref.safetensors");
-    const std::string cmd =
-        std::string(MASA_TORCH_CHECKPOINT_TOOL) + " " + th.string() + " " + ref.string() + " " + arch + " 4";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const auto made = subprocess::run({MASA_TORCH_CHECKPOINT_TOOL, th.string(), ref.string(), arch, "4"},
+                                      {.working_dir = {}, .merge_stderr = true, .capture = true});
+    ASSERT_TRUE(made.ok()) << MASA_TORCH_CHECKPOINT_TOOL << ": " << made.describe() << "\n" << made.out;
     const auto ck = nn::read_torch_checkpoint(th);
     EXPECT_EQ(ck.format, "zip");
     EXPECT_EQ(ck.layout, "state_dict");

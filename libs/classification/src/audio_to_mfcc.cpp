@@ -1,11 +1,5 @@
 #include "masa/classification/audio_to_mfcc.hpp"
 
-#include <fftw3.h>
-
-#include <mutex>
-
-#include "masa/dsp/real_fft.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -77,22 +71,11 @@ std::vector<MelBand> mel_filterbank(const MfccParams& p) {
 }
 
 AudioToMfcc::AudioToMfcc() = default;
-AudioToMfcc::~AudioToMfcc() { release(); }
-
-void AudioToMfcc::release() {
-  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-  if (plan_) fftwf_destroy_plan(static_cast<fftwf_plan>(plan_));
-  if (fft_in_) fftwf_free(fft_in_);
-  if (fft_out_) fftwf_free(fft_out_);
-  plan_ = nullptr;
-  fft_in_ = nullptr;
-  fft_out_ = nullptr;
-}
+AudioToMfcc::~AudioToMfcc() = default;
 
 void AudioToMfcc::configure(const MfccParams& p, size_t signal_samples) {
   validate(p);
   if (signal_samples == 0) throw std::invalid_argument("MFCC: the signal must have at least one sample");
-  release();
   p_ = p;
   signal_samples_ = signal_samples;
   frames_ = 1 + signal_samples / static_cast<size_t>(p.hop);
@@ -111,13 +94,7 @@ void AudioToMfcc::configure(const MfccParams& p, size_t signal_samples) {
   }
   mel_db_.assign(frames_ * M, 0.0);
   power_.assign(bins, 0.0f);
-  fft_in_ = static_cast<float*>(fftwf_malloc(sizeof(float) * n));
-  fft_out_ = fftwf_malloc(sizeof(fftwf_complex) * bins);
-  {
-    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-    plan_ = fftwf_plan_dft_r2c_1d(p.n_fft, fft_in_, static_cast<fftwf_complex*>(fft_out_), FFTW_ESTIMATE);
-  }
-  if (!fft_in_ || !fft_out_ || !plan_) throw std::runtime_error("MFCC: FFTW could not plan a " + std::to_string(n) + "-point FFT");
+  fft_ = std::make_unique<dsp::RealFft>(n);
 }
 
 void AudioToMfcc::compute(std::span<const float> x, std::span<float> out) {
@@ -125,16 +102,17 @@ void AudioToMfcc::compute(std::span<const float> x, std::span<float> out) {
     throw std::invalid_argument("MFCC: signal or output size differs from configure()");
   const long n = p_.n_fft, half = n / 2, len = static_cast<long>(signal_samples_);
   const size_t bins = static_cast<size_t>(half) + 1, M = static_cast<size_t>(p_.n_mels), C = static_cast<size_t>(p_.n_mfcc);
-  auto* spec = static_cast<fftwf_complex*>(fft_out_);
+  float* in = fft_->time();
+  const std::complex<float>* spec = fft_->freq();
   double max_db = -1e300;
   for (size_t t = 0; t < frames_; ++t) {
     const long start = static_cast<long>(t) * p_.hop - half;  // centred frames, zero padding
     for (long i = 0; i < n; ++i) {
       const long j = start + i;
-      fft_in_[i] = (j >= 0 && j < len) ? x[static_cast<size_t>(j)] * window_[static_cast<size_t>(i)] : 0.0f;
+      in[i] = (j >= 0 && j < len) ? x[static_cast<size_t>(j)] * window_[static_cast<size_t>(i)] : 0.0f;
     }
-    fftwf_execute(static_cast<fftwf_plan>(plan_));
-    for (size_t k = 0; k < bins; ++k) power_[k] = spec[k][0] * spec[k][0] + spec[k][1] * spec[k][1];
+    fft_->forward();
+    for (size_t k = 0; k < bins; ++k) power_[k] = spec[k].real() * spec[k].real() + spec[k].imag() * spec[k].imag();
     double* row = mel_db_.data() + t * M;
     for (size_t m = 0; m < M; ++m) {
       const MelBand& b = bank_[m];

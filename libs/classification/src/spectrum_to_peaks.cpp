@@ -1,11 +1,5 @@
 #include "masa/classification/spectrum_to_peaks.hpp"
 
-#include <fftw3.h>
-
-#include <mutex>
-
-#include "masa/dsp/real_fft.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -14,21 +8,10 @@
 namespace masa::classification {
 
 PowerSpectrumAverager::PowerSpectrumAverager() = default;
-PowerSpectrumAverager::~PowerSpectrumAverager() { release(); }
-
-void PowerSpectrumAverager::release() {
-  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-  if (plan_) fftwf_destroy_plan(static_cast<fftwf_plan>(plan_));
-  if (in_) fftwf_free(in_);
-  if (out_) fftwf_free(out_);
-  plan_ = nullptr;
-  in_ = nullptr;
-  out_ = nullptr;
-}
+PowerSpectrumAverager::~PowerSpectrumAverager() = default;
 
 void PowerSpectrumAverager::configure(int n_fft, int sample_rate) {
   if (n_fft < 16 || n_fft % 2 != 0 || sample_rate <= 0) throw std::invalid_argument("spectrum: n_fft must be even and >= 16");
-  release();
   n_fft_ = n_fft;
   rate_ = sample_rate;
   frames_ = 0;
@@ -37,19 +20,19 @@ void PowerSpectrumAverager::configure(int n_fft, int sample_rate) {
   window_.resize(n);
   for (size_t i = 0; i < n; ++i)
     window_[i] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n)));
-  in_ = static_cast<float*>(fftwf_malloc(sizeof(float) * n));
-  out_ = fftwf_malloc(sizeof(fftwf_complex) * bins);
-  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-  plan_ = fftwf_plan_dft_r2c_1d(n_fft, in_, static_cast<fftwf_complex*>(out_), FFTW_ESTIMATE);
+  fft_ = std::make_unique<dsp::RealFft>(n);
 }
 
 void PowerSpectrumAverager::add(std::span<const float> x) {
   const size_t n = static_cast<size_t>(n_fft_), hop = n / 2, bins = n / 2 + 1;
-  auto* X = static_cast<fftwf_complex*>(out_);
+  float* in = fft_->time();
+  const std::complex<float>* X = fft_->freq();
   for (size_t s = 0; s + n <= x.size(); s += hop) {
-    for (size_t i = 0; i < n; ++i) in_[i] = x[s + i] * window_[i];
-    fftwf_execute(static_cast<fftwf_plan>(plan_));
-    for (size_t k = 0; k < bins; ++k) sum_[k] += static_cast<double>(X[k][0]) * X[k][0] + static_cast<double>(X[k][1]) * X[k][1];
+    for (size_t i = 0; i < n; ++i) in[i] = x[s + i] * window_[i];
+    fft_->forward();
+    for (size_t k = 0; k < bins; ++k) {
+      sum_[k] += static_cast<double>(X[k].real()) * X[k].real() + static_cast<double>(X[k].imag()) * X[k].imag();
+    }
     ++frames_;
   }
 }

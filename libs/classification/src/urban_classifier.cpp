@@ -7,12 +7,23 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <unistd.h>
 
 #include "libsvm_model_check.hpp"
+
+namespace {
+// libsvm reads and writes model files through static buffers (svm.cpp's `line` and
+// `max_line_len`): two loads at once on different threads corrupt the heap. Every model file
+// of the process goes through this lock.
+std::mutex& libsvm_file_mutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
 
 namespace masa::classification {
 namespace fs = std::filesystem;
@@ -166,7 +177,10 @@ UrbanClassifier UrbanClassifier::load(const fs::path& model_file) {
 
   detail::check_libsvm_model_file(model_file);  // libsvm itself crashes on a truncated file
   svm_set_print_string_function(&quiet);
-  c.model_.reset(svm_load_model(model_file.string().c_str()));
+  {
+    const std::lock_guard<std::mutex> lock(libsvm_file_mutex());
+    c.model_.reset(svm_load_model(model_file.string().c_str()));
+  }
   if (!c.model_) throw fail(model_file, "not a readable libsvm model");
   c.build_dense(model_file.string());
   c.cost_ = j.contains("svm") ? j["svm"].value("C", 0.0) : 0.0;
@@ -282,7 +296,12 @@ int UrbanClassifier::predict_with_libsvm(std::span<const float> features) const 
 void UrbanClassifier::save(const fs::path& model_file) const {
   if (!model_) throw ModelError("save: no model");
   const fs::path side = features_file_for(model_file);
-  if (svm_save_model(model_file.string().c_str(), model_.get()) != 0) throw ModelError(model_file.string() + ": cannot be written");
+  int saved = 0;
+  {
+    const std::lock_guard<std::mutex> lock(libsvm_file_mutex());
+    saved = svm_save_model(model_file.string().c_str(), model_.get());
+  }
+  if (saved != 0) throw ModelError(model_file.string() + ": cannot be written");
   std::vector<double> scale(inv_scale_.size());
   for (size_t i = 0; i < scale.size(); ++i) scale[i] = 1.0 / inv_scale_[i];
   json j = {{"format", "masa-urban-svm-1"},

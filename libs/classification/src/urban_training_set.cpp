@@ -1,11 +1,5 @@
 #include "masa/classification/urban_training_set.hpp"
 
-#include <fftw3.h>
-
-#include <mutex>
-
-#include "masa/dsp/real_fft.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -13,6 +7,7 @@
 #include <stdexcept>
 
 #include "masa/classification/urban_classifier.hpp"
+#include "masa/dsp/real_fft.hpp"
 
 namespace masa::classification {
 namespace {
@@ -36,53 +31,33 @@ double gauss(std::mt19937_64& g) {  // Box-Muller on our own uniforms: same numb
 // Linear convolution of a segment with a room response through one fixed-size FFT.
 class FftConvolver {
  public:
-  explicit FftConvolver(size_t n) : n_(n) {
-    a_ = fftwf_alloc_real(n);
-    b_ = fftwf_alloc_real(n);
-    A_ = fftwf_alloc_complex(n / 2 + 1);
-    B_ = fftwf_alloc_complex(n / 2 + 1);
-    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-    fa_ = fftwf_plan_dft_r2c_1d(static_cast<int>(n), a_, A_, FFTW_ESTIMATE);
-    fb_ = fftwf_plan_dft_r2c_1d(static_cast<int>(n), b_, B_, FFTW_ESTIMATE);
-    inv_ = fftwf_plan_dft_c2r_1d(static_cast<int>(n), A_, a_, FFTW_ESTIMATE);
-  }
-  ~FftConvolver() {
-    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-    fftwf_destroy_plan(fa_);
-    fftwf_destroy_plan(fb_);
-    fftwf_destroy_plan(inv_);
-    fftwf_free(a_);
-    fftwf_free(b_);
-    fftwf_free(A_);
-    fftwf_free(B_);
-  }
-  FftConvolver(const FftConvolver&) = delete;
-  FftConvolver& operator=(const FftConvolver&) = delete;
+  explicit FftConvolver(size_t n) : n_(n), a_(n), b_(n) {}
   size_t size() const { return n_; }
   // out[i] = (x * h)[i] for i < out.size() (x.size() + h.size() - 1 <= n).
   void convolve(std::span<const float> x, std::span<const float> h, std::span<float> out) {
-    std::fill(a_, a_ + n_, 0.0f);
-    std::fill(b_, b_ + n_, 0.0f);
-    std::copy(x.begin(), x.end(), a_);
-    std::copy(h.begin(), h.end(), b_);
-    fftwf_execute(fa_);
-    fftwf_execute(fb_);
+    float* a = a_.time();
+    float* b = b_.time();
+    std::fill(a, a + n_, 0.0f);
+    std::fill(b, b + n_, 0.0f);
+    std::copy(x.begin(), x.end(), a);
+    std::copy(h.begin(), h.end(), b);
+    a_.forward();
+    b_.forward();
+    std::complex<float>* A = a_.freq();
+    const std::complex<float>* B = b_.freq();
     for (size_t k = 0; k <= n_ / 2; ++k) {
-      const float re = A_[k][0] * B_[k][0] - A_[k][1] * B_[k][1];
-      const float im = A_[k][0] * B_[k][1] + A_[k][1] * B_[k][0];
-      A_[k][0] = re;
-      A_[k][1] = im;
+      const float re = A[k].real() * B[k].real() - A[k].imag() * B[k].imag();
+      const float im = A[k].real() * B[k].imag() + A[k].imag() * B[k].real();
+      A[k] = {re, im};
     }
-    fftwf_execute(inv_);
+    a_.inverse();
     const float s = 1.0f / static_cast<float>(n_);
-    for (size_t i = 0; i < out.size(); ++i) out[i] = a_[i] * s;
+    for (size_t i = 0; i < out.size(); ++i) out[i] = a[i] * s;
   }
 
  private:
   size_t n_;
-  float *a_, *b_;
-  fftwf_complex *A_, *B_;
-  fftwf_plan fa_, fb_, inv_;
+  dsp::RealFft a_, b_;  // a_'s inverse turns the product back into time
 };
 
 // Direct path (unit impulse) plus a Gaussian-noise tail decaying by 60 dB over rt60, starting

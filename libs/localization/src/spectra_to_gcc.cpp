@@ -1,32 +1,10 @@
 #include "masa/localization/spectra_to_gcc.hpp"
 
-#include <fftw3.h>
-
-#include <mutex>
-
-#include "masa/dsp/real_fft.hpp"
-
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 
 namespace masa::localization {
-
-GccPhat::~GccPhat() { release(); }
-
-void GccPhat::release() {
-  const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-  if (forward_) fftwf_destroy_plan(static_cast<fftwf_plan>(forward_));
-  if (inverse_) fftwf_destroy_plan(static_cast<fftwf_plan>(inverse_));
-  fftwf_free(time_);
-  fftwf_free(spectrum_);
-  fftwf_free(cross_);
-  fftwf_free(xcorr_);
-  forward_ = inverse_ = nullptr;
-  time_ = xcorr_ = nullptr;
-  spectrum_ = cross_ = nullptr;
-}
 
 void GccPhat::configure(const GccParams& params, int channels, std::vector<MicPair> pairs) {
   if (params.block_frames < 16 || params.block_frames > 65536) throw std::invalid_argument("block_frames must be in [16, 65536]");
@@ -37,7 +15,6 @@ void GccPhat::configure(const GccParams& params, int channels, std::vector<MicPa
   for (const auto& p : pairs) {
     if (p.a < 0 || p.b < 0 || p.a >= channels || p.b >= channels) throw std::invalid_argument("pair refers to a missing channel");
   }
-  release();
   params_ = params;
   channels_ = channels;
   if (params.window == AnalysisWindow::Hann && (params.frame_blocks < 2 || params.frame_blocks > 16)) {
@@ -66,18 +43,7 @@ void GccPhat::configure(const GccParams& params, int channels, std::vector<MicPa
       window_[static_cast<size_t>(n)] = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * 3.14159265358979323846 * n / fft_size_));
     }
   }
-  const int nbins = fft_size_ / 2 + 1;
-  time_ = fftwf_alloc_real(static_cast<size_t>(fft_size_));
-  xcorr_ = fftwf_alloc_real(static_cast<size_t>(fft_size_));
-  spectrum_ = fftwf_alloc_complex(static_cast<size_t>(nbins));
-  cross_ = fftwf_alloc_complex(static_cast<size_t>(nbins));
-  if (!time_ || !xcorr_ || !spectrum_ || !cross_) throw std::bad_alloc();
-  {
-    const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-    forward_ = fftwf_plan_dft_r2c_1d(fft_size_, time_, static_cast<fftwf_complex*>(spectrum_), FFTW_ESTIMATE);
-    inverse_ = fftwf_plan_dft_c2r_1d(fft_size_, static_cast<fftwf_complex*>(cross_), xcorr_, FFTW_ESTIMATE);
-  }
-  if (!forward_ || !inverse_) throw std::runtime_error("FFTW could not plan the transforms");
+  fft_ = std::make_unique<dsp::RealFft>(static_cast<size_t>(fft_size_));
   band_power_ = 0.0;
 }
 
@@ -112,7 +78,8 @@ int GccPhat::set_mask(std::span<const float> frequencies_hz, int range_bins) {
 
 void GccPhat::analyse_spectra(std::span<const float* const> channels, int frames) {
   frames = std::clamp(frames, 0, params_.block_frames);
-  const auto* spec = static_cast<const fftwf_complex*>(spectrum_);
+  float* time = fft_->time();
+  const std::complex<float>* spec = fft_->freq();
   const int nb = kmax_ - kmin_ + 1;
   double energy = 0.0;
   const int nblk = params_.block_frames;
@@ -122,20 +89,20 @@ void GccPhat::analyse_spectra(std::span<const float* const> channels, int frames
     const float* x = channels[static_cast<size_t>(c)];
     if (hann) {
       auto& prev = previous_[static_cast<size_t>(c)];
-      for (int n = 0; n < keep; ++n) time_[n] = prev[static_cast<size_t>(n)] * window_[static_cast<size_t>(n)];
-      for (int n = 0; n < nblk; ++n) time_[keep + n] = (n < frames ? x[n] : 0.0f) * window_[static_cast<size_t>(keep + n)];
+      for (int n = 0; n < keep; ++n) time[n] = prev[static_cast<size_t>(n)] * window_[static_cast<size_t>(n)];
+      for (int n = 0; n < nblk; ++n) time[keep + n] = (n < frames ? x[n] : 0.0f) * window_[static_cast<size_t>(keep + n)];
       // Slide: drop the oldest block, append this one.
       std::copy(prev.begin() + nblk, prev.end(), prev.begin());
       for (int n = 0; n < nblk; ++n) prev[static_cast<size_t>(keep - nblk + n)] = n < frames ? x[n] : 0.0f;
     } else {
-      std::copy_n(x, frames, time_);
-      std::fill(time_ + frames, time_ + fft_size_, 0.0f);
+      std::copy_n(x, frames, time);
+      std::fill(time + frames, time + fft_size_, 0.0f);
     }
-    fftwf_execute(static_cast<fftwf_plan>(forward_));
+    fft_->forward();
     auto& dst = band_[static_cast<size_t>(c)];
     for (int i = 0; i < nb; ++i) {
       if (active_[static_cast<size_t>(i)]) {
-        const std::complex<float> v(spec[kmin_ + i][0], spec[kmin_ + i][1]);
+        const std::complex<float> v = spec[kmin_ + i];
         dst[static_cast<size_t>(i)] = v;
         energy += static_cast<double>(std::norm(v));
       } else {
@@ -150,32 +117,32 @@ void GccPhat::analyse_spectra(std::span<const float* const> channels, int frames
 }
 
 void GccPhat::spectra_to_lags() {
-  auto* cross = static_cast<fftwf_complex*>(cross_);
+  std::complex<float>* cross = fft_->freq();
+  const float* xcorr = fft_->time();
   const int nb = kmax_ - kmin_ + 1;
   const int nbins = fft_size_ / 2 + 1;
   for (size_t p = 0; p < pairs_.size(); ++p) {
     const auto& xa = band_[static_cast<size_t>(pairs_[p].a)];
     const auto& xb = band_[static_cast<size_t>(pairs_[p].b)];
-    std::memset(cross, 0, sizeof(fftwf_complex) * static_cast<size_t>(nbins));  // c2r destroys its input
+    std::fill(cross, cross + nbins, std::complex<float>(0.0f, 0.0f));  // c2r destroys its input
     int used = 0;
     for (int i = 0; i < nb; ++i) {
       const std::complex<float> g = xa[static_cast<size_t>(i)] * std::conj(xb[static_cast<size_t>(i)]);
       const float m = std::abs(g);
       if (m > 1e-20f) {
-        cross[kmin_ + i][0] = g.real() / m;
-        cross[kmin_ + i][1] = g.imag() / m;
+        cross[kmin_ + i] = {g.real() / m, g.imag() / m};
         ++used;
       }
     }
-    fftwf_execute(static_cast<fftwf_plan>(inverse_));
+    fft_->inverse();
     const double scale = used > 0 ? 1.0 / (2.0 * used) : 0.0;
     corr_scale_[p] = scale;
-    std::copy_n(xcorr_, fft_size_, corr_[p].data());
+    std::copy_n(xcorr, fft_size_, corr_[p].data());
 
     // Symmetric search over the physical lags, then a parabola through the peak.
     const double max_lag = pairs_[p].max_lag;
     const int m = static_cast<int>(std::ceil(max_lag));
-    const auto at = [&](int lag) { return static_cast<double>(xcorr_[(lag + fft_size_) % fft_size_]); };
+    const auto at = [&](int lag) { return static_cast<double>(xcorr[(lag + fft_size_) % fft_size_]); };
     int best = 0;
     double best_v = -1e300;
     for (int lag = -m; lag <= m; ++lag) {

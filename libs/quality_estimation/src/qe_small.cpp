@@ -1,11 +1,5 @@
 #include "masa/quality_estimation/qe_small.hpp"
 
-#include <fftw3.h>
-
-#include <mutex>
-
-#include "masa/dsp/real_fft.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,6 +7,8 @@
 #include <numbers>
 #include <random>
 #include <stdexcept>
+
+#include "masa/dsp/real_fft.hpp"
 
 namespace masa::quality {
 
@@ -129,42 +125,11 @@ QeSmallWeights QeSmallWeights::load(const nn::SafeTensors& st) {
 QeSmallWeights QeSmallWeights::load(const std::filesystem::path& path) { return load(nn::SafeTensors::load(path)); }
 
 // ---------------------------------------------------------------- QeSmall
-// The 512-point real FFT of one analysis frame: input and output buffers from fftwf_malloc (SIMD
-// alignment) and a plan made once for them.
+// The 512-point real FFT of one analysis frame. Its input's 112 samples around the 400-sample
+// window stay zero: a real-to-complex transform leaves its input as it is.
 struct QeSmall::Fft {
-  float* in = nullptr;
-  fftwf_complex* out = nullptr;
-  fftwf_plan plan = nullptr;
-  Fft() {
-    in = static_cast<float*>(fftwf_malloc(sizeof(float) * kQeFft));
-    out = static_cast<fftwf_complex*>(fftwf_malloc(sizeof(fftwf_complex) * kQeBins));
-    if (!in || !out) {
-      fftwf_free(in);
-      fftwf_free(out);
-      throw std::bad_alloc();
-    }
-    std::fill(in, in + kQeFft, 0.0f);  // the 112 samples around the 400-sample window stay zero
-    // FFTW_ESTIMATE: the plan (and so every result bit) does not depend on timing measurements.
-    {
-      const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-      plan = fftwf_plan_dft_r2c_1d(kQeFft, in, out, FFTW_ESTIMATE);
-    }
-    if (!plan) {
-      fftwf_free(in);
-      fftwf_free(out);
-      throw std::runtime_error("QeSmall: FFTW could not plan a 512-point real FFT");
-    }
-  }
-  ~Fft() {
-    {
-      const std::lock_guard<std::mutex> planner(masa::dsp::fftw_planner_mutex());
-      fftwf_destroy_plan(plan);
-    }
-    fftwf_free(in);
-    fftwf_free(out);
-  }
-  Fft(const Fft&) = delete;
-  Fft& operator=(const Fft&) = delete;
+  dsp::RealFft fft{kQeFft};
+  Fft() { std::fill(fft.time(), fft.time() + kQeFft, 0.0f); }
 };
 
 QeSmall::QeSmall() = default;
@@ -245,15 +210,17 @@ void QeSmall::log_mel(std::span<const float> x, int frames) {
   }
   // The 400-sample window sits centred in the 512-sample frame, as torch.stft pads a shorter window.
   constexpr int offset = (kQeFft - kQeWindow) / 2;
-  float* fft_in = fft_->in;
-  const fftwf_complex* spec = fft_->out;
+  float* fft_in = fft_->fft.time();
+  const std::complex<float>* spec = fft_->fft.freq();
   const float* mean = w_->feature_mean.data();
   const float* sd = w_->feature_std.data();
   for (int t = 0; t < frames; ++t) {
     const float* frame = p + static_cast<size_t>(t) * kQeHop + offset;
     for (int n = 0; n < kQeWindow; ++n) fft_in[offset + n] = frame[n] * window_[static_cast<size_t>(n)];
-    fftwf_execute(fft_->plan);
-    for (int k = 0; k < kQeBins; ++k) power_[static_cast<size_t>(k)] = spec[k][0] * spec[k][0] + spec[k][1] * spec[k][1];
+    fft_->fft.forward();
+    for (int k = 0; k < kQeBins; ++k) {
+      power_[static_cast<size_t>(k)] = spec[k].real() * spec[k].real() + spec[k].imag() * spec[k].imag();
+    }
     float* out = mel_.data() + static_cast<size_t>(t + kPad) * kQeMels;
     for (int b = 0; b < kQeMels; ++b) {
       const int first = band_first_[static_cast<size_t>(b)];

@@ -1,26 +1,18 @@
 #include "masa/speech_corpus/speech_corpus.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <mutex>
 #include <random>
-#include <sstream>
 
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/dsp/resampler.hpp"
 #include "masa/speech_corpus/prompt_processing.hpp"
-
-extern char** environ;
+#include "masa/subprocess/subprocess.hpp"
 
 namespace masa::speech {
 
@@ -81,67 +73,20 @@ fs::path default_cache_dir() {
   return fs::temp_directory_path() / "masa-cache";
 }
 
-// Runs argv with stdout into a pipe we read to the end; stderr goes to a temp file whose
-// tail is quoted when the program fails.
+// Runs a decoder that writes raw float32 samples on stdout; its stderr's tail is quoted when it fails.
 std::vector<float> run_decoder(const std::vector<std::string>& argv, const std::string& what) {
-  int fds[2];
-  if (pipe(fds) != 0) throw CorpusError("speech corpus: pipe() failed: " + std::string(std::strerror(errno)));
-  char err_template[] = "/tmp/masa-ffmpeg-XXXXXX";
-  const int err_fd = mkstemp(err_template);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
-  if (err_fd >= 0) posix_spawn_file_actions_adddup2(&fa, err_fd, 2);
-  posix_spawn_file_actions_addclose(&fa, fds[0]);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  close(fds[1]);
-  auto cleanup_err = [&] {
-    if (err_fd >= 0) {
-      close(err_fd);
-      unlink(err_template);
-    }
-  };
-  if (rc != 0) {
-    close(fds[0]);
-    cleanup_err();
-    throw CorpusError("speech corpus: cannot run '" + argv[0] + "' (" + std::strerror(rc) +
+  const subprocess::RunResult r = subprocess::run(argv);
+  if (!r.started) {
+    throw CorpusError("speech corpus: cannot run '" + argv[0] + "' (" + r.error +
                       "): install the Debian package ffmpeg (apt-get install ffmpeg)");
   }
-  std::vector<char> bytes;
-  std::array<char, 1 << 16> buf;
-  for (;;) {
-    const ssize_t n = read(fds[0], buf.data(), buf.size());
-    if (n > 0) {
-      bytes.insert(bytes.end(), buf.data(), buf.data() + n);
-    } else if (n == 0 || errno != EINTR) {
-      break;
-    }
+  if (!r.ok()) {
+    std::string tail = r.err;
+    if (tail.size() > 600) tail = "..." + tail.substr(tail.size() - 600);
+    throw CorpusError("speech corpus: '" + argv[0] + "' failed decoding " + what + " (" + r.describe() + "): " + tail);
   }
-  close(fds[0]);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::string tail;
-    if (err_fd >= 0) {
-      std::ifstream ef(err_template);
-      std::stringstream ss;
-      ss << ef.rdbuf();
-      tail = ss.str();
-      if (tail.size() > 600) tail = "..." + tail.substr(tail.size() - 600);
-    }
-    cleanup_err();
-    throw CorpusError("speech corpus: '" + argv[0] + "' failed decoding " + what + ": " + tail);
-  }
-  cleanup_err();
-  std::vector<float> out(bytes.size() / sizeof(float));
-  std::memcpy(out.data(), bytes.data(), out.size() * sizeof(float));
+  std::vector<float> out(r.out.size() / sizeof(float));
+  std::memcpy(out.data(), r.out.data(), out.size() * sizeof(float));
   return out;
 }
 

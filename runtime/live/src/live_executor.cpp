@@ -3,6 +3,7 @@
 #include <jack/jack.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <semaphore>
@@ -80,8 +81,12 @@ struct Worker {
   std::vector<std::vector<std::atomic<uint64_t>*>> route_drops;
   std::vector<int> out_edges;                           // edges from this agent to another
   std::vector<SpscSlots*> in_edge_rings, out_edge_rings;  // parallel to agent_edges / out_edges
+  std::vector<Worker*> out_edge_consumers;                // parallel to out_edges
   std::vector<JackOut*> jack_outs;
   std::counting_semaphore<1 << 20> wake{0};
+  // Bumped (and waited on) when a block lands in one of in_edge_rings: an epoch, not a count,
+  // so wake-ups that find their block already read cannot pile up.
+  std::atomic<uint32_t> edge_epoch{0};
   std::thread thread;
   std::atomic<uint64_t> dropped_periods{0};  // the callback found the tick ring full
   std::vector<int64_t> timer_due, timer_count;
@@ -150,6 +155,7 @@ LiveExecutor::LiveExecutor(rt::Graph& graph, LiveOptions options)
       I.edge_rings[e] = std::make_unique<SpscSlots>(sizeof(EdgeHeader) + floats * sizeof(float), options_.audio_ring_periods);
       dst.in_edge_rings.push_back(I.edge_rings[e].get());
       I.workers[static_cast<size_t>(edge.source_agent)]->out_edge_rings.push_back(I.edge_rings[e].get());
+      I.workers[static_cast<size_t>(edge.source_agent)]->out_edge_consumers.push_back(&dst);
     }
   }
   for (auto& w : I.workers) {
@@ -413,6 +419,8 @@ void LiveExecutor::stop() {
   I.stopping = true;
   for (auto& w : I.workers) {
     w->wake.release();
+    w->edge_epoch.fetch_add(1, std::memory_order_release);
+    w->edge_epoch.notify_all();
     if (w->thread.joinable()) w->thread.join();
   }
   if (options_.transport != nullptr) {
@@ -558,30 +566,6 @@ void fire_timers(Worker& w, int64_t now) {
   }
 }
 
-// Moves one edge's block into its destination port, resampling when the rates differ (as the
-// offline executor does). `src[k]` are the source channels, `frames` long.
-void fill_input(rt::AudioEdge& e, const float* const* src, int frames) {
-  rt::AudioInput& dst = *e.dest_port;
-  const int nch = static_cast<int>(e.channels.size());
-  if (!e.resampler) {
-    const int n = std::min(frames, dst.max_frames());
-    for (int k = 0; k < nch; ++k) std::copy_n(src[k], n, dst.writable(k).data());
-    dst.set_frames(n);
-    return;
-  }
-  for (int f = 0; f < frames; ++f)
-    for (int k = 0; k < nch; ++k) e.interleaved_in[static_cast<size_t>(f * nch + k)] = src[k][f];
-  const size_t room = std::min(e.interleaved_out.size(), static_cast<size_t>(dst.max_frames() * nch));
-  const size_t produced =
-      e.resampler->process({e.interleaved_in.data(), static_cast<size_t>(frames * nch)}, {e.interleaved_out.data(), room});
-  const int n = std::min(static_cast<int>(produced), dst.max_frames());
-  for (int k = 0; k < nch; ++k) {
-    float* d = dst.writable(k).data();
-    for (int f = 0; f < n; ++f) d[f] = e.interleaved_out[static_cast<size_t>(f * nch + k)];
-  }
-  dst.set_frames(n);
-}
-
 void run_worker(Worker& w, rt::Graph& g, std::atomic<bool>& stopping) {
   tl_worker = &w;
   for (;;) {
@@ -601,21 +585,25 @@ void run_worker(Worker& w, rt::Graph& g, std::atomic<bool>& stopping) {
       auto& e = g.edges[static_cast<size_t>(w.input_edges[k])];
       for (size_t j = 0; j < e.channels.size() && j < w.src_ptrs.size(); ++j)
         w.src_ptrs[j] = data + w.input_edge_offset[k] + j * rt::kBlockFrames;
-      fill_input(e, w.src_ptrs.data(), frames);
+      rt::fill_edge(e, w.src_ptrs.data(), frames);
     }
     w.ticks->release();
     // Audio from other agents of this process: their block of the same period.
     for (size_t k = 0; k < w.agent_edges.size(); ++k) {
       SpscSlots& ring = *w.in_edge_rings[k];
       const void* es = nullptr;
-      while ((es = ring.read_slot()) == nullptr && !stopping.load()) std::this_thread::sleep_for(std::chrono::microseconds(200));
+      uint32_t seen = w.edge_epoch.load(std::memory_order_acquire);
+      while ((es = ring.read_slot()) == nullptr && !stopping.load()) {
+        w.edge_epoch.wait(seen, std::memory_order_acquire);  // until a producer commits (or stop)
+        seen = w.edge_epoch.load(std::memory_order_acquire);
+      }
       if (es == nullptr) break;
       auto& e = g.edges[static_cast<size_t>(w.agent_edges[k])];
       const auto* eh = static_cast<const EdgeHeader*>(es);
       const auto* ed = reinterpret_cast<const float*>(eh + 1);
       const auto stride = static_cast<size_t>(e.source_port->max_frames());
       for (size_t j = 0; j < e.channels.size() && j < w.src_ptrs.size(); ++j) w.src_ptrs[j] = ed + j * stride;
-      fill_input(e, w.src_ptrs.data(), eh->frames);
+      rt::fill_edge(e, w.src_ptrs.data(), eh->frames);
       ring.release();
     }
     if (stopping.load()) break;
@@ -638,6 +626,9 @@ void run_worker(Worker& w, rt::Graph& g, std::atomic<bool>& stopping) {
       const auto stride = static_cast<size_t>(src.max_frames());
       for (size_t j = 0; j < e.channels.size(); ++j) std::copy_n(src.channel(e.channels[j]).data(), src.frames(), ed + j * stride);
       w.out_edge_rings[k]->commit();
+      Worker& consumer = *w.out_edge_consumers[k];
+      consumer.edge_epoch.fetch_add(1, std::memory_order_release);
+      consumer.edge_epoch.notify_one();
     }
     for (JackOut* jo : w.jack_outs) {
       void* o = jo->ring->write_slot();

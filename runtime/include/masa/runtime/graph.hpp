@@ -46,6 +46,12 @@ struct AudioEdge {
   std::vector<float> interleaved_in, interleaved_out;
 };
 
+// One block of an edge: src[k] (`frames` samples) is the edge's k-th source channel; copies it
+// into the destination port, through the edge's resampler when the rates differ (never more
+// than the port holds: the converter keeps the rest for the next block). Both executors move
+// audio with this. Allocation-free.
+void fill_edge(AudioEdge& edge, const float* const* src, int frames);
+
 struct GraphOptions {
   std::filesystem::path data_dir;
   int input_channels = 0;

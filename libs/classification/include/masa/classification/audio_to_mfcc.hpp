@@ -14,8 +14,11 @@
 // The output is flattened coefficient-major, like numpy's flatten() of librosa's
 // (n_mfcc, frames) array: out[c * frames + t].
 #include <cstddef>
+#include <memory>
 #include <span>
 #include <vector>
+
+#include "masa/dsp/real_fft.hpp"
 
 namespace masa::classification {
 
@@ -73,10 +76,7 @@ class AudioToMfcc {
   std::vector<double> dct_;      // n_mfcc x n_mels, orthonormal DCT-II rows
   std::vector<double> mel_db_;   // frames x n_mels
   std::vector<float> power_;     // n_fft/2 + 1
-  float* fft_in_ = nullptr;      // fftwf_malloc'ed
-  void* fft_out_ = nullptr;      // fftwf_complex[n_fft/2 + 1]
-  void* plan_ = nullptr;
-  void release();
+  std::unique_ptr<dsp::RealFft> fft_;
 };
 
 }  // namespace masa::classification

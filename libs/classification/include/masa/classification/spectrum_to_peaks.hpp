@@ -3,8 +3,11 @@
 // power spectrum inside soundloc's analysis band. These are what freqselect tells soundloc to
 // notch out.
 #include <cstddef>
+#include <memory>
 #include <span>
 #include <vector>
+
+#include "masa/dsp/real_fft.hpp"
 
 namespace masa::classification {
 
@@ -28,10 +31,7 @@ class PowerSpectrumAverager {
   size_t frames_ = 0;
   std::vector<double> sum_;
   std::vector<float> window_;
-  float* in_ = nullptr;
-  void* out_ = nullptr;
-  void* plan_ = nullptr;
-  void release();
+  std::unique_ptr<dsp::RealFft> fft_;
 };
 
 struct PeakParams {

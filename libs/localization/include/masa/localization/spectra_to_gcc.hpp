@@ -14,9 +14,11 @@
 // The peak height is normalised by the number of bins that entered: 1 means every bin agrees
 // on the lag, whatever the band or the mask (so masking does not lower the reachable peak).
 #include <complex>
+#include <memory>
 #include <span>
 #include <vector>
 
+#include "masa/dsp/real_fft.hpp"
 #include "masa/localization/mic_pairs.hpp"
 
 namespace masa::localization {
@@ -44,7 +46,6 @@ struct PairLag {
 class GccPhat {
  public:
   GccPhat() = default;
-  ~GccPhat();
   GccPhat(const GccPhat&) = delete;
   GccPhat& operator=(const GccPhat&) = delete;
 
@@ -80,8 +81,6 @@ class GccPhat {
   double correlation(int p, int lag) const;
 
  private:
-  void release();
-
   GccParams params_;
   int channels_ = 0;
   int fft_size_ = 0;
@@ -95,12 +94,9 @@ class GccPhat {
   std::vector<std::vector<float>> previous_;           // per channel, the frame's earlier blocks
   std::vector<float> window_;                          // L
   std::vector<double> corr_scale_;                     // per pair: 1 / (2 · bins used)
-  float* time_ = nullptr;       // L real samples (FFTW-aligned)
-  void* spectrum_ = nullptr;    // L/2+1 complex (fftwf_complex)
-  void* cross_ = nullptr;       // L/2+1 complex
-  float* xcorr_ = nullptr;      // L real
-  void* forward_ = nullptr;     // fftwf_plan
-  void* inverse_ = nullptr;
+  // L-point FFT: forward takes a frame to its spectrum; inverse takes a pair's whitened cross
+  // spectrum (written into freq()) to the cross-correlation (read from time()).
+  std::unique_ptr<dsp::RealFft> fft_;
   double band_power_ = 0.0;
 };
 

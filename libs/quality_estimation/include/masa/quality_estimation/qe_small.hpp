@@ -112,7 +112,7 @@ class QeSmall {
   std::vector<float> conv2_out_;         // kQeConvChannels × frames2
   std::vector<float> gru_out_;           // 2·kQeGruHidden × frames2
   std::vector<float> pooled_, hidden_;   // 128, 64
-  struct Fft;                            // FFTW plan and its aligned buffers (keeps fftw3.h out of here)
+  struct Fft;                            // the frame FFT (libs/dsp RealFft) and its zero padding
   std::unique_ptr<Fft> fft_;
   nn::Gemm gemm_;
   nn::GruState gru_forward_, gru_reverse_;
