@@ -40,16 +40,8 @@ wait_for() {  # FILE PATTERN SECONDS
 
 echo "soak: scene"
 "$masa" sim --preset paper --out "$work/scene" -q
-# Realtime scheduling where the system allows it (as a deployment runs jackd), else none.
-rt_flag=-r
-chrt -f 1 true 2>/dev/null && rt_flag=-R
-jackd "$rt_flag" -d dummy -r 48000 -p 1024 -C 2 -P 2 >"$work/jackd.log" 2>&1 &
-pids+=($!)
-end=$((SECONDS + 10))
-until jack_lsp >/dev/null 2>&1; do
-  [ $SECONDS -lt $end ] || { echo "soak: jackd did not start" >&2; cat "$work/jackd.log" >&2; exit 1; }
-  sleep 0.1
-done
+source scripts/private_jackd.bash
+start_private_jackd "$work/jackd.log" soak
 "$masa" play "$work/scene/mixture.wav" --loop --client masa_play >"$work/play.log" 2>&1 &
 play_pid=$!
 pids+=("$play_pid")

@@ -83,12 +83,14 @@ void check_sets_can_run(const std::vector<std::string>& sets, const std::vector<
   if (!problems.empty()) throw ConfigError("masa demo cannot run; nothing was written:" + problems);
 }
 
-// The cached scene is reused when it was made from the same spec file contents (and seed) and its
-// truth.json and mixture are the ones written then.
+// The cached scene is reused when it was made from the same spec file contents (and seed) by a
+// simulator that renders them the same way (sim::kSceneRenderVersion), and its truth.json and
+// mixture are the ones written then.
 nlohmann::json scene_cache_key(const fs::path& spec_file, const std::optional<uint64_t>& seed) {
   return {{"spec", spec_file.string()},
           {"spec_sha256", masa::cli::sha256_file(spec_file)},
-          {"seed", seed ? nlohmann::json(*seed) : nlohmann::json(nullptr)}};
+          {"seed", seed ? nlohmann::json(*seed) : nlohmann::json(nullptr)},
+          {"render_version", masa::sim::kSceneRenderVersion}};
 }
 
 bool cached_scene_matches(const fs::path& dir, const nlohmann::json& key) {
@@ -99,6 +101,7 @@ bool cached_scene_matches(const fs::path& dir, const nlohmann::json& key) {
     std::ifstream in(dir / kCacheFile);
     const auto cached = nlohmann::json::parse(in);
     return cached.value("spec_sha256", "") == key["spec_sha256"] && cached.value("seed", nlohmann::json()) == key["seed"] &&
+           cached.value("render_version", 0) == key["render_version"] &&
            cached.value("truth_sha256", "") == masa::cli::sha256_file(dir / "truth.json") &&
            cached.value("mixture_bytes", uintmax_t{0}) == fs::file_size(dir / "mixture.wav");
   } catch (const std::exception&) {
@@ -171,7 +174,7 @@ std::function<int()> add_demo(CLI::App& app) {
         scene_dir = o->out / "scene";
         nlohmann::json key = scene_cache_key(spec_file, o->seed);
         if (!o->resimulate && cached_scene_matches(scene_dir, key)) {
-          announce("scene " + o->preset + ": reusing " + scene_dir.string() + " (same spec and seed)");
+          announce("scene " + o->preset + ": reusing " + scene_dir.string() + " (same spec, seed and simulator)");
           steps.push_back({"scene (cached)", seconds_since(t0), scene_dir.string()});
         } else {
           announce("simulating scene " + o->preset + " into " + scene_dir.string());

@@ -418,6 +418,7 @@ nlohmann::json scene_truth(const sim::RenderedScene& r) {
   for (const auto& m : s.array.mics) j["array"]["mics"].push_back({m.x, m.y, m.z});
   j["array_position"] = vec(s.array_position);
   j["directions_from"] = "array_centre";
+  j["render_version"] = sim::kSceneRenderVersion;
   j["array_yaw_deg"] = s.array_yaw_deg;
   j["mic_positions"] = nlohmann::json::array();
   for (const auto& m : r.mic_positions) j["mic_positions"].push_back(vec(m));

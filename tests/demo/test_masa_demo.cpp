@@ -122,6 +122,18 @@ TEST(Demo, ShortPaperSceneGivesTableWavsReportsAndReusesTheScene) {
   ASSERT_EQ(r3.rc, 0) << r3.err;
   EXPECT_NE(r3.err.find("masa demo [1/3] simulating scene"), std::string::npos) << r3.err;
 
+  // A scene cached by a simulator that rendered specs differently (render_version 1: sources
+  // placed from mic0, before they were placed from the array centre) is simulated again.
+  {
+    auto key = nlohmann::json::parse(masa::test::read_text(out / "scene" / "demo-scene.json"));
+    key["render_version"] = 1;
+    std::ofstream(out / "scene" / "demo-scene.json") << key.dump();
+  }
+  const auto r4 = run_masa(again);
+  ASSERT_EQ(r4.rc, 0) << r4.err;
+  EXPECT_NE(r4.err.find("masa demo [1/3] simulating scene"), std::string::npos) << r4.err;
+  EXPECT_EQ(nlohmann::json::parse(masa::test::read_text(out / "scene" / "truth.json"))["directions_from"], "array_centre");
+
   if (std::getenv("MASA_TEST_KEEP") == nullptr) fs::remove_all(dir);
 }
 

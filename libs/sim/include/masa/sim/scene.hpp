@@ -47,6 +47,11 @@ bool is_speech_voice(std::string_view voice);
 std::string speech_voice_names();
 bool is_known_class(std::string_view cls);        // speech, an urban or a test class
 
+// Bumped whenever the same spec and seed would render differently, so caches of rendered
+// scenes (masa demo's) know theirs is stale. 2: sources and the array placed from the array's
+// centre (was mic0).
+inline constexpr int kSceneRenderVersion = 2;
+
 struct SignalRequest {
   std::string cls;    // "speech" or an urban class
   std::string voice;  // speech only
