@@ -50,6 +50,7 @@ static int listen(double seconds, int want) {
   dds_entity_t t2 = dds_create_topic(p, &soundloc_msg_dds__DOA__desc, "rt/theta_est", NULL, NULL);
   dds_entity_t r1 = dds_create_reader(p, t1, q, NULL);
   dds_entity_t r2 = dds_create_reader(p, t2, q, NULL);
+  dds_delete_qos(q);  /* the readers hold their own copies */
   if (p < 0 || t1 < 0 || t2 < 0 || r1 < 0 || r2 < 0) {
     fprintf(stderr, "probe: DDS setup failed\n");
     return 4;
@@ -101,6 +102,7 @@ static int send_doa(void) {
   dds_qos_t* q = ros_qos();
   dds_entity_t t = dds_create_topic(p, &soundloc_msg_dds__DOA__desc, "rt/theta_est", NULL, NULL);
   dds_entity_t w = dds_create_writer(p, t, q, NULL);
+  dds_delete_qos(q);  /* the writer holds its own copy */
   if (!wait_matched(w, 20.0)) return 3;
   float d[2] = {30.0f, -60.0f}, c[2] = {2.0f, 1.0f};
   float dn[2] = {NAN, 10.0f};
@@ -130,6 +132,7 @@ static int send_freq(int n) {
   dds_qos_t* q = ros_qos();
   dds_entity_t t = dds_create_topic(p, &soundloc_msg_dds__Frequencies__desc, "rt/doafrequencies", NULL, NULL);
   dds_entity_t w = dds_create_writer(p, t, q, NULL);
+  dds_delete_qos(q);  /* the writer holds its own copy */
   if (!wait_matched(w, 20.0)) return 3;
   float f[2] = {1000.0f, 2000.0f};
   for (int i = 0; i < n; ++i) {

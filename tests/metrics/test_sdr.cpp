@@ -35,7 +35,8 @@ double si_sdr(const std::vector<double>& s, const std::vector<double>& y) { retu
 }  // namespace
 
 TEST(Sdr, MatchesMirEvalReferenceVectors) {
-  for (const auto& p : expected()["pairs"]) {
+  const nlohmann::json all = expected();  // the range must outlive the loop
+  for (const auto& p : all["pairs"]) {
     if (!p.contains("sdr")) continue;
     const auto s = load(p["ref"].get<std::string>());
     const auto y = load(p["deg"].get<std::string>());
@@ -46,7 +47,8 @@ TEST(Sdr, MatchesMirEvalReferenceVectors) {
 }
 
 TEST(SiSdr, MatchesReferenceVectors) {
-  for (const auto& p : expected()["pairs"]) {
+  const nlohmann::json all = expected();  // the range must outlive the loop
+  for (const auto& p : all["pairs"]) {
     const auto s = load(p["ref"].get<std::string>());
     const auto y = load(p["deg"].get<std::string>());
     EXPECT_NEAR(si_sdr(s, y), p["si_sdr"].get<double>(), 1e-6) << p["name"];

@@ -62,7 +62,8 @@ TEST(OctaveResample, FilterLengthsAndUnitSum) {
 }
 
 TEST(OctaveResample, MatchesScipyResamplePolyWithTheOctaveWindow) {
-  for (const auto& r : expected()["resample"]) {
+  const nlohmann::json all = expected();  // the range must outlive the loop
+  for (const auto& r : all["resample"]) {
     const auto x = load(r["input"].get<std::string>());
     const auto want = load(r["output"].get<std::string>());  // float32-rounded scipy output
     const auto got = m::octave_resample(x, r["p"].get<int>(), r["q"].get<int>());
@@ -84,7 +85,8 @@ TEST(OctaveResample, OutputLengthIsCeilOfNpOverQ) {
 }
 
 TEST(Stoi, MatchesReferenceVectors) {
-  for (const auto& p : expected()["pairs"]) {
+  const nlohmann::json all = expected();  // the range must outlive the loop
+  for (const auto& p : all["pairs"]) {
     int fs = 0;
     const auto x = load(p["ref"].get<std::string>(), &fs);
     const auto y = load(p["deg"].get<std::string>());

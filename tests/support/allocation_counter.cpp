@@ -69,6 +69,9 @@ long unwatch_thread_allocations() {
 
 }  // namespace masa::test
 
+// Under a sanitizer its runtime owns malloc and operator new: nothing is replaced, nothing
+// counted (scripts/sanitizers.sh leaves the allocation tests out).
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 extern "C" {
 void* __libc_malloc(size_t);
 void* __libc_calloc(size_t, size_t);
@@ -139,3 +142,4 @@ void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#endif  // no sanitizer
