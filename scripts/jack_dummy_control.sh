@@ -8,16 +8,8 @@
 set -euo pipefail
 minutes="${1:-10}"
 command -v jack_metro >/dev/null || { echo "control: jack_metro not found (package jackd2)" >&2; exit 2; }
-work="$(mktemp -d "${TMPDIR:-/tmp}/masa-jack-control.XXXXXX")"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-export JACK_DEFAULT_SERVER="masa-control-$$" JACK_NO_AUDIO_RESERVATION=1
 source "$(cd "$(dirname "$0")" && pwd)/private_jackd.bash"
+private_jackd_session masa-control
 start_private_jackd "$work/jackd.log" control
 jack_metro --bpm 120 >/dev/null 2>&1 &
 pids+=($!)

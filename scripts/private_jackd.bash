@@ -1,4 +1,20 @@
-# Sourced by scripts/soak.sh and scripts/jack_dummy_control.sh: start_private_jackd LOG WHO
+# Sourced by scripts/soak.sh and scripts/jack_dummy_control.sh.
+#
+# private_jackd_session PREFIX: a scratch folder `work` and a list `pids`, both cleaned up at exit
+# (every pid killed, the folder removed), and a JACK server name of this run's own.
+private_jackd_session() {
+  work="$(mktemp -d "${TMPDIR:-/tmp}/$1.XXXXXX")"
+  pids=()
+  trap private_jackd_cleanup EXIT
+  export JACK_DEFAULT_SERVER="$1-$$" JACK_NO_AUDIO_RESERVATION=1
+}
+private_jackd_cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$work"
+}
+
+# start_private_jackd LOG WHO
 # starts a JACK dummy server (48 kHz, 1024 frames; realtime scheduling where the system allows
 # it, as a deployment runs jackd, else none) on the caller's JACK_DEFAULT_SERVER, appends its pid
 # to the caller's `pids` array, and waits until a client can connect.

@@ -16,17 +16,9 @@ sample_s="${SAMPLE_S:-60}"
 [ -x "$masa" ] || { echo "soak: $masa not found (build first, or set MASA)" >&2; exit 2; }
 command -v jackd >/dev/null || { echo "soak: jackd not found (scripts/setup.sh installs jackd2)" >&2; exit 2; }
 
-work="$(mktemp -d "${TMPDIR:-/tmp}/masa-soak.XXXXXX")"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-# A JACK server and a DDS domain of this run's own, on loopback only.
-export JACK_DEFAULT_SERVER="masa-soak-$$" JACK_NO_AUDIO_RESERVATION=1
+# A scratch folder, a JACK server and a DDS domain of this run's own, on loopback only.
+source scripts/private_jackd.bash
+private_jackd_session masa-soak
 export ROS_DOMAIN_ID=$((1 + $$ % 200))
 export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
 
@@ -40,7 +32,6 @@ wait_for() {  # FILE PATTERN SECONDS
 
 echo "soak: scene"
 "$masa" sim --preset paper --out "$work/scene" -q
-source scripts/private_jackd.bash
 start_private_jackd "$work/jackd.log" soak
 "$masa" play "$work/scene/mixture.wav" --loop --client masa_play >"$work/play.log" 2>&1 &
 play_pid=$!
