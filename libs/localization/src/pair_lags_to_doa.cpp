@@ -18,8 +18,12 @@ void PairLagsToDoa::configure(std::vector<MicPair> pairs, const DoaFitParams& pa
   if (auto err = validate(params)) throw std::invalid_argument(*err);
   // The normal matrix of lag_p = g_p . v, g_p = (b - a) in samples.
   double xx = 0.0, xy = 0.0, yy = 0.0;
+  gx_.clear();
+  gy_.clear();
   for (const auto& p : pairs) {
     const double s = p.max_lag / p.distance_m, gx = (p.bx - p.ax) * s, gy = (p.by - p.ay) * s;
+    gx_.push_back(gx);
+    gy_.push_back(gy);
     xx += gx * gx;
     xy += gx * gy;
     yy += gy * gy;
@@ -56,10 +60,8 @@ CoherentDoa PairLagsToDoa::solve(double threshold_deg) {
   // Far field: v by linear least squares.
   double bx = 0.0, by = 0.0;
   for (size_t p = 0; p < pairs_.size(); ++p) {
-    const MicPair& q = pairs_[p];
-    const double s = q.max_lag / q.distance_m;
-    bx += (q.bx - q.ax) * s * lag_[p];
-    by += (q.by - q.ay) * s * lag_[p];
+    bx += gx_[p] * lag_[p];
+    by += gy_[p] * lag_[p];
   }
   const double vx = inv_[0] * bx + inv_[1] * by, vy = inv_[1] * bx + inv_[2] * by;
   double theta = std::atan2(vy, vx);

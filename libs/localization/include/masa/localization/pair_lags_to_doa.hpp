@@ -63,7 +63,8 @@ class PairLagsToDoa {
   CoherentDoa solve(double threshold_deg);
 
   std::vector<MicPair> pairs_;
-  std::vector<double> lag_;  // per pair, measured lag (samples)
+  std::vector<double> lag_;       // per pair, measured lag (samples)
+  std::vector<double> gx_, gy_;   // per pair, its baseline b - a in samples (lag = g . v)
   DoaFitParams params_;
   double inv_[3] = {0, 0, 0};  // inverse of sum g g^T: xx, xy, yy
   double min_horizontal_ = 0.0;
