@@ -15,4 +15,5 @@ target_link_libraries(masa-train PRIVATE masa_train_lib masa::runtime CLI11::CLI
 if(MASA_BUILD_TESTS)
   # Smoke trainings: a few seconds of libtorch each on 2 cores.
   masa_test(masa_train_tests SOURCES masa_train_test.cpp DEPS masa_train_lib masa::runtime LABELS libtorch TIMEOUT 300)
+  masa_test(masa_train_quality_tests SOURCES quality_training_test.cpp DEPS masa_train_lib masa::runtime LABELS libtorch TIMEOUT 300)
 endif()

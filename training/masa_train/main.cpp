@@ -217,16 +217,50 @@ int run_enhancer(const std::string& arch, EnhancerArgs& a, const std::string& cm
   return 0;
 }
 
+// --enhancer (any enhancer, repeatable); --demucs and --demucsmix, the older names, add to the same list.
+void add_enhancer_options(CLI::App& app, std::vector<fs::path>& enhancers) {
+  app.add_option("--enhancer,--demucs,--demucsmix", enhancers,
+                 "enhancer whose outputs are labelled too (repeatable; any architecture)")
+      ->check(CLI::ExistingFile);
+}
+
+std::vector<double> parse_offsets(const std::string& text) {
+  if (text.empty()) return {};
+  if (text == "grid") return default_training_offsets();
+  std::vector<double> out;
+  for (const auto& part : split(text)) {
+    try {
+      size_t used = 0;
+      out.push_back(std::stod(part, &used));
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw CLI::ValidationError("--steering-offsets", "expected degrees or 'grid', got '" + part + "'");
+    }
+  }
+  return out;
+}
+
 struct QualityArgs {
   QualityTrainingOptions o;
   SceneArgs scene;
-  std::string out, export_to, demucs, demucsmix;
+  std::string out, export_to, offsets;
 
   void add(CLI::App& app) {
     add_run_options(app, out, export_to, o.budget, o.resume, o.seed, o.threads);
-    app.add_option("--demucs", demucs, "demucs model whose outputs are labelled too")->check(CLI::ExistingFile);
-    app.add_option("--demucsmix", demucsmix, "demucsmix model whose outputs are labelled too")
-        ->check(CLI::ExistingFile);
+    add_enhancer_options(app, o.data.enhancers);
+    app.add_option("--steering-offsets", offsets,
+                   "signed offsets (degrees, comma-separated) labelled for every scene instead of random errors; "
+                   "'grid' = 0, ±2.5, ±5, ±7.5, ±10, ±15, ±20, ±30");
+    app.add_option("--steering-jitter", o.data.steering_jitter_deg, "each offset but 0 moved by up to this (degrees)")
+        ->capture_default_str();
+    app.add_option("--min-speech", o.data.min_speech, "labelled windows hold at least this share of target speech")
+        ->capture_default_str();
+    app.add_option("--rank-weight", o.rank_weight, "weight of the ranking loss between steerings (0 = off)")
+        ->capture_default_str();
+    app.add_option("--rank-groups", o.rank_groups, "steering groups added to each batch")->capture_default_str();
+    app.add_option("--rank-members", o.rank_members, "windows per steering group in a batch")->capture_default_str();
+    app.add_option("--select-by", o.select_by, "best checkpoint by 'loss' or 'steered-spearman'")
+        ->capture_default_str();
     app.add_option("--train-scenes", o.train_scenes, "scenes labelled for training")->capture_default_str();
     app.add_option("--validation-scenes", o.validation_scenes, "held-out scenes")->capture_default_str();
     app.add_option("--steering-errors", o.data.steering_errors, "beams per scene (0° and random 0–30°)")
@@ -244,9 +278,8 @@ struct QualityArgs {
 int run_quality(QualityArgs& a, const std::string& cmd) {
   auto& o = a.o;
   o.out = a.out;
-  o.data.examples = a.scene.build(!a.demucsmix.empty());
-  o.data.demucs_model = a.demucs;
-  o.data.demucsmix_model = a.demucsmix;
+  o.data.examples = a.scene.build(false);
+  o.data.steering_offsets_deg = parse_offsets(a.offsets);
   const auto r = train_quality(o, providers());
   nlohmann::json card = {{"command", cmd},
                          {"architecture", "qe-s"},
@@ -266,7 +299,11 @@ int run_quality(QualityArgs& a, const std::string& cmd) {
                            {"validation_scenes", o.validation_scenes},
                            {"arrays", a.scene.arrays},
                            {"beamformers", a.scene.methods},
-                           {"enhancers", {a.demucs, a.demucsmix}},
+                           {"enhancers", o.data.enhancers},
+                           {"steering_offsets_deg", o.data.steering_offsets_deg},
+                           {"steering_jitter_deg", o.data.steering_jitter_deg},
+                           {"ranking", {{"weight", o.rank_weight}, {"groups", o.rank_groups}, {"members", o.rank_members}}},
+                           {"select_by", o.select_by},
                            {"window_samples", o.data.window},
                            {"labels", "STOI and SI-SDR (clipped to [-20, 40] dB) against the target's reverberant image"}}}};
   std::printf("done: %lld steps in %s; best validation at step %lld\n", static_cast<long long>(r.steps),
@@ -328,7 +365,8 @@ int main(int argc, char** argv) {
   auto* qe = app.add_subcommand("qe", "label windows and train the QE-S quality estimator");
   qe_args.add(*qe);
 
-  std::string qe_model, qe_demucs, qe_demucsmix, qe_json;
+  std::string qe_model, qe_json;
+  std::vector<fs::path> qe_enhancers;
   SceneArgs qe_eval_scene;
   qe_eval_scene.voices = "ru";
   qe_eval_scene.duration_s = 10.0;
@@ -337,8 +375,7 @@ int main(int argc, char** argv) {
   uint64_t qe_eval_seed = 78;
   auto* eval_qe = app.add_subcommand("eval-qe", "correlate a QE-S model (engine) with the true metrics");
   eval_qe->add_option("--model", qe_model, "qe-s safetensors")->required()->check(CLI::ExistingFile);
-  eval_qe->add_option("--demucs", qe_demucs, "enhancer whose outputs are scored too")->check(CLI::ExistingFile);
-  eval_qe->add_option("--demucsmix", qe_demucsmix, "enhancer whose outputs are scored too")->check(CLI::ExistingFile);
+  add_enhancer_options(*eval_qe, qe_enhancers);
   eval_qe->add_option("--scenes", qe_eval_scenes, "evaluation scenes")->capture_default_str();
   eval_qe->add_option("--seed", qe_eval_seed, "seed of the evaluation scenes")->capture_default_str();
   eval_qe->add_option("--json", qe_json, "write the results here");
@@ -350,7 +387,7 @@ int main(int argc, char** argv) {
   auto* sweep = app.add_subcommand("sweep-qe", "QE-S estimate over steering offsets on a rendered scene");
   sweep->add_option("--scene-dir", sweep_o.scene_dir, "folder written by masa sim")->required()->check(CLI::ExistingDirectory);
   sweep->add_option("--model", sweep_o.model, "qe-s safetensors")->required()->check(CLI::ExistingFile);
-  sweep->add_option("--enhancer", sweep_o.enhancer, "demucs model between beamformer and estimator")
+  sweep->add_option("--enhancer", sweep_o.enhancer, "enhancer between beamformer and estimator (any architecture)")
       ->check(CLI::ExistingFile);
   sweep->add_option("--span", sweep_span, "offsets from -span to +span degrees")->capture_default_str();
   sweep->add_option("--step", sweep_step, "degrees between offsets")->capture_default_str();
@@ -365,9 +402,8 @@ int main(int argc, char** argv) {
     if (*qe) return run_quality(qe_args, cmd);
     if (*eval_qe) {
       QualityDatasetOptions d;
-      d.examples = qe_eval_scene.build(!qe_demucsmix.empty());
-      d.demucs_model = qe_demucs;
-      d.demucsmix_model = qe_demucsmix;
+      d.examples = qe_eval_scene.build(false);
+      d.enhancers = qe_enhancers;
       d.steering_errors = 4;
       // Stream 4: never the training (1) or validation (2) scenes.
       const auto set = quality_dataset(d, qe_eval_seed, 4, qe_eval_scenes, 2, providers());

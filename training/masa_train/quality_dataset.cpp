@@ -2,11 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <tuple>
 #include <numeric>
 #include <random>
 
 #include "enhancer_evaluation.hpp"
+#include "masa/enhancement/demucs.hpp"
+#include "masa/enhancement/lstm_mask.hpp"
 #include "masa/metrics/si_sdr.hpp"
+#include "masa/nn/safetensors.hpp"
 #include "masa/metrics/stoi.hpp"
 #include "masa/sim/noise.hpp"
 
@@ -30,24 +35,70 @@ void add_windows(const QualityDatasetOptions& o, const std::vector<float>& clean
     q.kind = kind;
     q.steering_error_deg = error;
     q.scene_seed = seed;
+    q.start = at;
     out.push_back(std::move(q));
   }
 }
 
+struct LabelledEnhancer {
+  std::filesystem::path path;
+  std::string kind;  // the architecture
+  bool two_inputs = false;
+};
+
+std::vector<LabelledEnhancer> labelled_enhancers(const QualityDatasetOptions& o) {
+  std::vector<LabelledEnhancer> out;
+  for (const auto& p : o.enhancers) {
+    const auto arch = nn::SafeTensors::load(p).meta("architecture");
+    const bool two = arch == enhancement::kArchDemucsMix || arch == enhancement::kArchLstmMaskMix;
+    if (!two && arch != enhancement::kArchDemucs && arch != enhancement::kArchLstmMask)
+      throw std::invalid_argument(p.string() + ": architecture '" + arch + "' is not an enhancer");
+    out.push_back({p, arch, two});
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<double> default_training_offsets() {
+  std::vector<double> v{0.0};
+  for (double d : {2.5, 5.0, 7.5, 10.0, 15.0, 20.0, 30.0}) {
+    v.push_back(-d);
+    v.push_back(d);
+  }
+  return v;
+}
+
+std::vector<std::vector<size_t>> steering_groups(const std::vector<QualityWindow>& windows) {
+  std::map<std::tuple<uint64_t, std::string, size_t>, std::vector<size_t>> by_key;
+  for (size_t i = 0; i < windows.size(); ++i)
+    if (windows[i].steered()) by_key[{windows[i].scene_seed, windows[i].kind, windows[i].start}].push_back(i);
+  std::vector<std::vector<size_t>> out;
+  for (auto& [k, v] : by_key)
+    if (v.size() >= 2) out.push_back(std::move(v));
+  return out;
+}
 
 std::vector<QualityWindow> quality_windows(const QualityDatasetOptions& o, uint64_t seed,
                                            const sim::SignalProvider& provider) {
   std::mt19937_64 rng(derive_seed(seed, 0x7165, 0));
   std::vector<QualityWindow> out;
-  const bool need_interference = !o.demucsmix_model.empty();
+  const auto enhancers = labelled_enhancers(o);
+  bool need_interference = false;
+  for (const auto& e : enhancers) need_interference = need_interference || e.two_inputs;
   ExampleOptions eo = o.examples;
   eo.interference = need_interference;
   eo.min_steering_error_deg = eo.max_steering_error_deg = 0.0;
   eo.extra_steering_errors_deg.clear();
-  for (int e = 1; e < o.steering_errors; ++e) {
-    const double err = std::uniform_real_distribution<double>(0.0, o.max_steering_error_deg)(rng);
-    eo.extra_steering_errors_deg.push_back((rng() & 1) ? err : -err);
+  if (o.steering_offsets_deg.empty()) {
+    for (int e = 1; e < o.steering_errors; ++e) {
+      const double err = std::uniform_real_distribution<double>(0.0, o.max_steering_error_deg)(rng);
+      eo.extra_steering_errors_deg.push_back((rng() & 1) ? err : -err);
+    }
+  } else {
+    std::uniform_real_distribution<double> jitter(-o.steering_jitter_deg, o.steering_jitter_deg);
+    for (double off : o.steering_offsets_deg)
+      if (off != 0.0) eo.extra_steering_errors_deg.push_back(off + jitter(rng));
   }
   TrainingExample ex = make_training_example(eo, seed, provider);
   const std::vector<float>& clean = ex.clean;
@@ -57,11 +108,9 @@ std::vector<QualityWindow> quality_windows(const QualityDatasetOptions& o, uint6
   for (const SteeredBeam& b : ex.extra_beams) {
     const double err = b.steering_error_deg;
     add_windows(o, clean, b.target, activity, "beam", err, seed, out);
-    if (!o.demucs_model.empty())
-      add_windows(o, clean, enhance_blocks(o.demucs_model, b.target, {}, o.block), activity, "demucs", err, seed, out);
-    if (need_interference)
-      add_windows(o, clean, enhance_blocks(o.demucsmix_model, b.target, b.interference, o.block), activity,
-                  "demucsmix", err, seed, out);
+    for (const auto& e : enhancers)
+      add_windows(o, clean, enhance_blocks(e.path, b.target, e.two_inputs ? b.interference : std::vector<float>{}, o.block),
+                  activity, e.kind, err, seed, out);
   }
   add_windows(o, clean, mic, activity, "mic", 0.0, seed, out);
   // Clean speech with white or pink noise at a random SNR, and the clean image itself, so the
@@ -130,5 +179,25 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 double spearman(const std::vector<double>& a, const std::vector<double>& b) { return pearson(ranks(a), ranks(b)); }
+
+double mean_group_spearman(const std::vector<std::vector<size_t>>& groups, const std::vector<double>& pred,
+                           const std::vector<double>& truth) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& g : groups) {
+    if (g.size() < 3) continue;
+    std::vector<double> a, b;
+    for (size_t i : g) {
+      a.push_back(pred[i]);
+      b.push_back(truth[i]);
+    }
+    const double r = spearman(a, b);
+    if (std::isfinite(r)) {
+      sum += r;
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : NAN;
+}
 
 }  // namespace masa::training

@@ -64,13 +64,26 @@ nlohmann::json evaluate_quality(const std::filesystem::path& model, const std::v
   for (size_t i = 0; i < set.size(); ++i) {
     by_kind[set[i].kind].first.push_back(&set[i]);
     by_kind[set[i].kind].second.push_back(all[i]);
-    if (set[i].kind == "beam" || set[i].kind == "demucs" || set[i].kind == "demucsmix") {
+    if (set[i].steered()) {
       steered.push_back(&set[i]);
       steered_est.push_back(all[i]);
     }
   }
   for (const auto& [k, v] : by_kind) out["by_kind"][k] = score(v.first, v.second);
   if (!steered.empty()) out["steered_0_30"] = score(steered, steered_est);
+  // Within each window's steerings (same scene, kind and start): is the order right?
+  const auto groups = steering_groups(set);
+  std::vector<double> sp, st, dp, dt;
+  for (size_t i = 0; i < set.size(); ++i) {
+    sp.push_back(all[i].stoi);
+    st.push_back(set[i].stoi);
+    dp.push_back(all[i].si_sdr_db);
+    dt.push_back(set[i].si_sdr_db);
+  }
+  if (!groups.empty())
+    out["within_steering_groups"] = {{"groups", groups.size()},
+                                     {"stoi_spearman", mean_group_spearman(groups, sp, st)},
+                                     {"si_sdr_spearman", mean_group_spearman(groups, dp, dt)}};
   return out;
 }
 
@@ -102,7 +115,8 @@ nlohmann::json sweep_quality(const QualitySweepOptions& o) {
     std::vector<float> t48, i48;
     beamform_mixture(mix.samples, mix.channels, array, p, knots, off, t48, i48);
     auto y = to_model_rate(t48, mix.sample_rate);
-    if (!o.enhancer.empty()) y = enhance_blocks(o.enhancer, y, {}, 8192);
+    // Two-input enhancers get the interference beam; the others ignore it.
+    if (!o.enhancer.empty()) y = enhance_blocks(o.enhancer, y, to_model_rate(i48, mix.sample_rate), 8192);
     const size_t n = std::min(y.size(), clean.size()), w = static_cast<size_t>(o.window);
     double es = 0, ed = 0, ts = 0, td = 0;
     int k = 0;

@@ -20,11 +20,14 @@ struct WindowSet {
   torch::Tensor stoi, sdr;  // (N) float
   std::vector<std::string> kinds;
   std::vector<double> errors;
+  std::vector<std::vector<size_t>> groups;  // steering groups (quality_dataset.hpp)
   size_t size() const { return kinds.size(); }
+  bool steered(size_t i) const { return kinds[i] != "mic" && kinds[i] != "noisy" && kinds[i] != "clean"; }
 };
 
 WindowSet pack(std::vector<QualityWindow>&& w, int window) {
   WindowSet s;
+  s.groups = steering_groups(w);
   const auto n = static_cast<int64_t>(w.size());
   s.samples = torch::empty({n, window}, torch::kHalf);
   s.stoi = torch::empty({n});
@@ -43,18 +46,20 @@ WindowSet pack(std::vector<QualityWindow>&& w, int window) {
 
 void save_set(const WindowSet& s, const std::filesystem::path& path) {
   torch::save(std::vector<torch::Tensor>{s.samples, s.stoi, s.sdr}, path.string());
-  nlohmann::json j = {{"kinds", s.kinds}, {"errors", s.errors}};
+  nlohmann::json j = {{"kinds", s.kinds}, {"errors", s.errors}, {"groups", s.groups}};
   TrainingRun::write_json(path.string() + ".json", j);
 }
 
 WindowSet load_set(const std::filesystem::path& path) {
   std::vector<torch::Tensor> t;
   torch::load(t, path.string());
-  WindowSet s{t.at(0), t.at(1), t.at(2), {}, {}};
+  WindowSet s{t.at(0), t.at(1), t.at(2), {}, {}, {}};
   std::ifstream in(path.string() + ".json");
   const auto j = nlohmann::json::parse(in);
   s.kinds = j.at("kinds").get<std::vector<std::string>>();
   s.errors = j.at("errors").get<std::vector<double>>();
+  // Sets labelled before the ranking loss have no groups: they train by regression alone.
+  s.groups = j.value("groups", std::vector<std::vector<size_t>>{});
   return s;
 }
 
@@ -75,18 +80,28 @@ WindowSet make_or_load(const QualityTrainingOptions& o, const TrainingRun& run, 
 
 torch::Tensor scaled_sdr(const torch::Tensor& db) { return (db - 10.0) / 10.0; }
 
-nlohmann::json validate_on(QeTorch& model, const WindowSet& s, double& loss) {
+// Pairs closer than the margin carry no order; the scale is the difference that counts as sure
+// (STOI 0.02; SI-SDR 1 dB, i.e. 0.1 on the scaled output).
+constexpr double kStoiMargin = 0.005, kStoiScale = 0.02, kSdrMargin = 0.05, kSdrScale = 0.1;
+
+torch::Tensor group_rank_loss(const torch::Tensor& stoi, const torch::Tensor& raw, const torch::Tensor& t_stoi,
+                              const torch::Tensor& t_sdr) {
+  return pairwise_rank_loss(stoi, t_stoi, kStoiMargin, kStoiScale) +
+         pairwise_rank_loss(raw, scaled_sdr(t_sdr), kSdrMargin, kSdrScale);
+}
+
+nlohmann::json validate_on(QeTorch& model, const WindowSet& s, const std::string& select_by, double& loss) {
   torch::NoGradGuard ng;
   model->eval();
   std::vector<double> sp, st, dp, dt;
-  loss = 0;
+  double l1 = 0;
   const int64_t n = static_cast<int64_t>(s.size());
   for (int64_t at = 0; at < n; at += 64) {
     const int64_t k = std::min<int64_t>(64, n - at);
     const auto x = s.samples.narrow(0, at, k).to(torch::kFloat32);
     auto [stoi, raw] = model->forward(x);
     const auto ts = s.stoi.narrow(0, at, k), td = s.sdr.narrow(0, at, k);
-    loss += (torch::abs(stoi - ts).sum() + torch::abs(raw - scaled_sdr(td)).sum()).item<double>();
+    l1 += (torch::abs(stoi - ts).sum() + torch::abs(raw - scaled_sdr(td)).sum()).item<double>();
     const auto db = raw * 10.0 + 10.0;
     for (int64_t i = 0; i < k; ++i) {
       sp.push_back(stoi[i].item<double>());
@@ -95,14 +110,40 @@ nlohmann::json validate_on(QeTorch& model, const WindowSet& s, double& loss) {
       dt.push_back(td[i].item<double>());
     }
   }
-  loss /= static_cast<double>(n);
+  l1 /= static_cast<double>(n);
   model->train();
   auto j = quality_scores(sp, st, dp, dt);
+  j["l1"] = l1;
+  std::vector<double> ssp, sst, sdp, sdt;
+  for (size_t i = 0; i < s.size(); ++i)
+    if (s.steered(i)) {
+      ssp.push_back(sp[i]);
+      sst.push_back(st[i]);
+      sdp.push_back(dp[i]);
+      sdt.push_back(dt[i]);
+    }
+  if (!ssp.empty()) j["steered"] = quality_scores(ssp, sst, sdp, sdt);
+  if (!s.groups.empty())
+    j["within_steering_groups"] = {{"groups", s.groups.size()},
+                                   {"stoi_spearman", mean_group_spearman(s.groups, sp, st)},
+                                   {"si_sdr_spearman", mean_group_spearman(s.groups, dp, dt)}};
+  if (select_by == "steered-spearman" && j.contains("steered"))
+    loss = 1.0 - 0.5 * (j["steered"]["stoi"]["spearman"].get<double>() + j["steered"]["si_sdr"]["spearman"].get<double>());
+  else
+    loss = l1;
   j["loss"] = loss;
   return j;
 }
 
 }  // namespace
+
+torch::Tensor pairwise_rank_loss(const torch::Tensor& pred, const torch::Tensor& label, double margin, double scale) {
+  const auto dp = pred.unsqueeze(1) - pred.unsqueeze(0);
+  const auto dl = label.unsqueeze(1) - label.unsqueeze(0);
+  const auto ordered = dl > margin;
+  if (ordered.sum().item<int64_t>() == 0) return pred.sum() * 0.0;
+  return torch::softplus(-dp / scale).masked_select(ordered).mean();
+}
 
 nlohmann::json quality_scores(const std::vector<double>& sp, const std::vector<double>& st,
                               const std::vector<double>& dp, const std::vector<double>& dt) {
@@ -120,6 +161,11 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
   if (o.batch < 1) throw std::invalid_argument("batch: must be at least 1");
   if (o.train_scenes < 1 || o.validation_scenes < 1) throw std::invalid_argument("scenes: at least 1 of each");
   if (o.data.window < quality::kQeMinSamples) throw std::invalid_argument("window: too short");
+  if (o.rank_weight < 0) throw std::invalid_argument("rank weight: must not be negative");
+  if (o.rank_weight > 0 && (o.rank_groups < 1 || o.rank_members < 2))
+    throw std::invalid_argument("ranking: at least 1 group of 2 windows per step");
+  if (o.select_by != "loss" && o.select_by != "steered-spearman")
+    throw std::invalid_argument("select-by: 'loss' or 'steered-spearman', not '" + o.select_by + "'");
   for (const auto& v : o.data.examples.scene.voices)
     if (v == "ru") throw std::invalid_argument("voices: ru is held out for evaluation; never train on it");
   torch::set_num_threads(o.threads);
@@ -140,8 +186,10 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
   r.train_windows = train.size();
   r.validation_windows = val.size();
   if (train.size() < static_cast<size_t>(o.batch)) throw std::runtime_error("fewer labelled windows than one batch");
-  std::printf("%zu training windows, %zu validation windows (labelled in %s)\n", train.size(), val.size(),
-              clock_text(clock0.seconds()).c_str());
+  std::printf("%zu training windows (%zu steering groups), %zu validation windows (labelled in %s)\n", train.size(),
+              train.groups.size(), val.size(), clock_text(clock0.seconds()).c_str());
+  if (o.rank_weight > 0 && train.groups.empty())
+    throw std::runtime_error("ranking loss asked for, but no training window has a steering group");
 
   if (resuming) {
     const auto st = run.load_checkpoint(model, optimizer);
@@ -180,7 +228,7 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
   };
   auto validate_now = [&] {
     double vl = 0;
-    auto v = validate_on(model, val, vl);
+    auto v = validate_on(model, val, o.select_by, vl);
     if (vl < r.best_validation_loss) {
       r.best_validation_loss = vl;
       r.best_step = r.steps;
@@ -212,11 +260,33 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
       std::shuffle(perm.begin(), perm.end(), rng);
       perm_epoch = epoch;
     }
-    const auto idx = torch::tensor(std::vector<int64_t>(perm.begin() + b * o.batch, perm.begin() + (b + 1) * o.batch));
+    std::vector<int64_t> picked(perm.begin() + b * o.batch, perm.begin() + (b + 1) * o.batch);
+    // The ranking part of the batch: groups and members drawn from the step's own seed, so a
+    // resumed run draws what an unbroken one would.
+    std::vector<std::pair<int64_t, int64_t>> spans;  // [begin, end) in `picked`
+    if (o.rank_weight > 0) {
+      std::mt19937_64 rng(derive_seed(o.seed, 6, static_cast<uint64_t>(r.steps)));
+      for (int g = 0; g < o.rank_groups; ++g) {
+        auto members = train.groups[rng() % train.groups.size()];
+        std::shuffle(members.begin(), members.end(), rng);
+        members.resize(std::min(members.size(), static_cast<size_t>(o.rank_members)));
+        const auto begin = static_cast<int64_t>(picked.size());
+        for (size_t m : members) picked.push_back(static_cast<int64_t>(m));
+        spans.emplace_back(begin, static_cast<int64_t>(picked.size()));
+      }
+    }
+    const auto idx = torch::tensor(picked);
     const auto x = train.samples.index_select(0, idx).to(torch::kFloat32);
     auto [stoi, raw] = model->forward(x);
-    const auto loss = torch::l1_loss(stoi, train.stoi.index_select(0, idx)) +
-                      torch::l1_loss(raw, scaled_sdr(train.sdr.index_select(0, idx)));
+    const auto t_stoi = train.stoi.index_select(0, idx), t_sdr = train.sdr.index_select(0, idx);
+    auto loss = torch::l1_loss(stoi, t_stoi) + torch::l1_loss(raw, scaled_sdr(t_sdr));
+    if (!spans.empty()) {
+      auto rank = torch::zeros({});
+      for (const auto& [b0, b1] : spans)
+        rank = rank + group_rank_loss(stoi.slice(0, b0, b1), raw.slice(0, b0, b1), t_stoi.slice(0, b0, b1),
+                                      t_sdr.slice(0, b0, b1));
+      loss = loss + o.rank_weight * rank / static_cast<double>(spans.size());
+    }
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();
