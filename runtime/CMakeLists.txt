@@ -8,6 +8,7 @@ masa_library(runtime
     src/graph.cpp
     src/messages.cpp
     src/offline_executor.cpp
+    src/offline_input.cpp
     src/parameters.cpp
     src/registry.cpp
     src/run_recorder.cpp

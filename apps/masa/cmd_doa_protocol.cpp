@@ -32,6 +32,13 @@ std::function<int()> add_doa_protocol(CLI::App& app) {
   app.add_option("--inject", o->injection, "where the error enters: start (the initial θ_est: doaoptimizer.initial_doa) or soundloc (θ_est biased for the whole run)")
       ->check(CLI::IsMember({"start", "soundloc"}))
       ->capture_default_str();
+  app.add_option("--good-within", o->p.good_within_deg, "a run is good when its scored RMS error is within this (degrees)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  app.add_option("--converge-share", o->p.converge_share,
+                 "share of each run's θ_corr values (the first ones) left unscored while it converges")
+      ->check(CLI::Range(0.0, 0.99))
+      ->capture_default_str();
   app.add_option("--set-param", o->p.overrides, "extra override AGENT.PARAM=VALUE for every run (repeatable)");
   app.add_option("-j,--jobs", o->p.jobs, "worker threads")->capture_default_str();
   app.add_option("--json", o->json_out, "also write the report (every run's RMS) as JSON to this file");

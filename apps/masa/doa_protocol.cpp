@@ -299,7 +299,8 @@ std::string protocol_markdown(const nlohmann::json& j) {
   s << "Set " << j["set"].get<std::string>() << ", θ_est error injected at "
     << (j["injection"] == "soundloc" ? "soundloc (azimuth_offset, whole run)" : "the optimizer's start (initial_doa)") << "; "
     << j["runs"].get<int>() << " runs per error, " << j["run_length_s"].get<double>() << " s each, starts "
-    << j["offset_step_s"].get<double>() << " s apart; good = RMS of the last 3/4 of θ_corr within ±"
+    << j["offset_step_s"].get<double>() << " s apart; good = RMS of the last "
+    << std::lround(100.0 * (1.0 - j["converge_share"].get<double>())) << " % of θ_corr values within ±"
     << j["good_within_deg"].get<double>() << "°.\n\n";
   // Ranked by average good runs, per quality type.
   std::vector<std::string> qualities;

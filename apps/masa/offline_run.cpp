@@ -11,10 +11,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include "masa/dsp/resampler.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/offline_executor.hpp"
+#include "masa/runtime/offline_input.hpp"
 #include "masa/runtime/run_recorder.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "masa/runtime/topic_type.hpp"
@@ -48,45 +48,7 @@ std::string sha256_file(const fs::path& path) {
 }
 
 audio_io::AudioData load_input(const fs::path& path, const std::function<void(const std::string&)>& notice) {
-  audio_io::AudioData audio = audio_io::read_audio(path);
-  if (const int64_t bad = audio_io::first_non_finite(audio.samples); bad >= 0) {
-    const int64_t frame = bad / audio.channels;
-    const int channel = static_cast<int>(bad % audio.channels);
-    char t[32];
-    std::snprintf(t, sizeof t, "%.6f", static_cast<double>(frame) / audio.sample_rate);
-    throw audio_io::AudioFileError(path.string() + ": sample " + std::to_string(frame) + " (t = " + t + " s) of channel " +
-                                   std::to_string(channel) + " is " +
-                                   (std::isnan(audio.samples[static_cast<size_t>(bad)]) ? "NaN" : "infinite") +
-                                   "; the input must be finite");
-  }
-  // Finite but absurd (a float WAV written in the wrong units): every agent would turn it into
-  // Inf/NaN and the run would "succeed" with nothing but NaN outputs.
-  constexpr float kMaxAbs = 1000.0f;  // +60 dB over full scale
-  for (size_t i = 0; i < audio.samples.size(); ++i) {
-    if (std::abs(audio.samples[i]) > kMaxAbs) {
-      const auto frame = static_cast<int64_t>(i) / audio.channels;
-      throw audio_io::AudioFileError(path.string() + ": sample " + std::to_string(frame) + " of channel " +
-                                     std::to_string(static_cast<int64_t>(i) % audio.channels) + " is " +
-                                     std::to_string(audio.samples[i]) +
-                                     "; input samples must lie within ±1000 (full scale is ±1)");
-    }
-  }
-  if (audio.sample_rate != rt::kSampleRate) {
-    if (notice) {
-      notice(path.string() + ": sample rate " + std::to_string(audio.sample_rate) + " Hz, resampling to 48000 Hz");
-    }
-    audio_io::AudioData out;
-    out.sample_rate = rt::kSampleRate;
-    out.channels = audio.channels;
-    std::vector<std::vector<float>> chans;
-    for (int c = 0; c < audio.channels; ++c) chans.push_back(dsp::resample(audio.channel(c), audio.sample_rate, rt::kSampleRate));
-    const size_t frames = chans[0].size();
-    out.samples.resize(frames * static_cast<size_t>(audio.channels));
-    for (size_t f = 0; f < frames; ++f)
-      for (int c = 0; c < audio.channels; ++c) out.samples[f * static_cast<size_t>(audio.channels) + static_cast<size_t>(c)] = chans[static_cast<size_t>(c)][f];
-    return out;
-  }
-  return audio;
+  return rt::read_offline_input(path, notice);
 }
 
 void check_destination(const fs::path& dest, bool overwrite) {
@@ -224,13 +186,11 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   check_destination(req.out, req.overwrite);
   check_destination_spares(req.out, req.input, "input");
 
-  const audio_io::AudioData input = load_input(req.input, [](const std::string& s) { spdlog::warn("{}", s); });
-  gopt.input_channels = input.channels;
+  // Read as it runs: memory does not grow with the recording (checked and converted block by block).
+  rt::OfflineInput input(req.input, [](const std::string& s) { spdlog::warn("{}", s); });
+  gopt.input_channels = input.channels();
   rt::Graph graph = rt::build_graph(set, gopt);
   for (const auto& n : graph.notices) spdlog::info("{}", n);
-
-  std::vector<std::vector<float>> channels;
-  for (int c = 0; c < input.channels; ++c) channels.push_back(input.channel(c));
 
   TempDirBeside tmp(req.out);
   const auto wall0 = std::chrono::steady_clock::now();
@@ -258,7 +218,7 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   const double seconds = static_cast<double>(input.frames()) / rt::kSampleRate;
   // Progress every 10%, once a run has taken more than two seconds.
   int last_pct = -1;
-  exec.run(channels, [&](double f) {
+  exec.run(input, [&](double f) {
     const int pct = static_cast<int>(f * 100);
     const bool show = req.progress && std::chrono::steady_clock::now() - wall0 > std::chrono::seconds(2);
     if (show && pct / 10 != last_pct / 10) {
@@ -276,7 +236,7 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   manifest["executor"] = "offline";
   manifest["input"] = {{"path", fs::absolute(req.input).string()},
                        {"sha256", sha256_file(req.input)},
-                       {"channels", input.channels},
+                       {"channels", input.channels()},
                        {"sample_rate", rt::kSampleRate},
                        {"frames", input.frames()},
                        {"seconds", seconds}};

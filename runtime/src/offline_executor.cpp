@@ -166,23 +166,34 @@ void OfflineExecutor::step(std::span<const float* const> input) {
   report_warnings();
 }
 
-void OfflineExecutor::run(std::span<const std::vector<float>> channels, const std::function<void(double)>& progress) {
-  const size_t nch = channels.size();
-  const size_t total = nch ? channels[0].size() : 0;
+size_t PlanarSignal::read(std::span<float* const> planar) {
+  const size_t total = static_cast<size_t>(frames());
+  const size_t n = std::min<size_t>(kBlockFrames, total - at_);
+  for (size_t c = 0; c < channels_.size(); ++c)
+    std::copy_n(channels_[c].begin() + static_cast<std::ptrdiff_t>(at_), n, planar[c]);
+  at_ += n;
+  return n;
+}
+
+void OfflineExecutor::run(BlockSource& source, const std::function<void(double)>& progress) {
+  const auto nch = static_cast<size_t>(source.channels());
+  const int64_t total = source.frames();
   std::vector<std::vector<float>> block(nch, std::vector<float>(kBlockFrames, 0.0f));
-  std::vector<const float*> ptrs(nch);
-  const size_t blocks = (total + kBlockFrames - 1) / kBlockFrames;
-  for (size_t b = 0; b < blocks; ++b) {
-    for (size_t c = 0; c < nch; ++c) {
-      const size_t start = b * kBlockFrames;
-      const size_t n = std::min<size_t>(kBlockFrames, total - start);
-      std::copy_n(channels[c].begin() + static_cast<std::ptrdiff_t>(start), n, block[c].begin());
-      std::fill(block[c].begin() + static_cast<std::ptrdiff_t>(n), block[c].end(), 0.0f);
-      ptrs[c] = block[c].data();
-    }
-    step(ptrs);
-    if (progress) progress(static_cast<double>(b + 1) / static_cast<double>(blocks));
+  std::vector<float*> ptrs(nch);
+  std::vector<const float*> cptrs(nch);
+  for (size_t c = 0; c < nch; ++c) cptrs[c] = ptrs[c] = block[c].data();
+  int64_t done = 0;
+  for (size_t n; (n = source.read(ptrs)) > 0;) {
+    for (auto& b : block) std::fill(b.begin() + static_cast<std::ptrdiff_t>(n), b.end(), 0.0f);
+    step(cptrs);
+    done += static_cast<int64_t>(n);
+    if (progress && total > 0) progress(static_cast<double>(done) / static_cast<double>(total));
   }
+}
+
+void OfflineExecutor::run(std::span<const std::vector<float>> channels, const std::function<void(double)>& progress) {
+  PlanarSignal source(channels);
+  run(source, progress);
 }
 
 void OfflineExecutor::report_warnings() {

@@ -10,6 +10,10 @@ masa_test(test_realtime_allocation
   SOURCES test_realtime_allocation.cpp
   DEPS masa::runtime masa_test_agents masa_agents masa_test_allocation_counter
   LABELS unit)
+masa_test(test_offline_input
+  SOURCES test_offline_input.cpp
+  DEPS masa::runtime masa_test_allocation_counter
+  LABELS unit)
 masa_test(test_masa_cli
   SOURCES test_masa_cli.cpp
   DEPS masa::runtime masa::audio_io nlohmann_json::nlohmann_json

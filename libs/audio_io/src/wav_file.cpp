@@ -2,6 +2,7 @@
 
 #include <sndfile.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace masa::audio_io {
@@ -61,6 +62,33 @@ AudioData read_audio(const std::filesystem::path& path) {
                          std::to_string(info.frames) + " frames");
   }
   return out;
+}
+
+AudioReader::AudioReader(const std::filesystem::path& path) : path_(path.string()) {
+  SF_INFO info;
+  SNDFILE* f = open_for_reading(path, info);
+  if (info.frames <= 0) {
+    sf_close(f);
+    throw AudioFileError(path_ + ": contains no audio frames");
+  }
+  info_ = {info.samplerate, info.channels, static_cast<int64_t>(info.frames)};
+  file_ = f;
+}
+
+AudioReader::~AudioReader() {
+  if (file_ != nullptr) sf_close(static_cast<SNDFILE*>(file_));
+}
+
+int64_t AudioReader::read(float* interleaved, int64_t frames) {
+  const int64_t want = std::min(frames, info_.frames - frames_read_);
+  if (want <= 0) return 0;
+  const sf_count_t got = sf_readf_float(static_cast<SNDFILE*>(file_), interleaved, want);
+  frames_read_ += got;
+  if (got != want) {
+    throw AudioFileError(path_ + ": truncated, read " + std::to_string(frames_read_) + " of " +
+                         std::to_string(info_.frames) + " frames");
+  }
+  return got;
 }
 
 int64_t first_non_finite(const std::vector<float>& samples) {

@@ -81,6 +81,14 @@ size_t StreamResampler::process(std::span<const float> in, std::span<float> out)
   return odone;
 }
 
+size_t StreamResampler::flush(std::span<float> out) {
+  const size_t ch = static_cast<size_t>(params_.channels);
+  size_t idone = 0, odone = 0;
+  soxr_process(static_cast<soxr_t>(soxr_), nullptr, 0, &idone, out.data(), out.size() / ch, &odone);
+  output_total_ += static_cast<int64_t>(odone);
+  return odone;
+}
+
 double StreamResampler::delay_output_frames() const {
   return soxr_ != nullptr ? soxr_delay(static_cast<soxr_t>(soxr_)) : 0.0;
 }

@@ -22,6 +22,31 @@ class OfflineObserver {
   virtual void on_block_done(const Graph&, const Block&) {}
 };
 
+// Where the offline executor's input comes from, a block at a time (a file read as it goes:
+// offline_input.hpp; signals in memory: PlanarSignal).
+class BlockSource {
+ public:
+  virtual ~BlockSource() = default;
+  virtual int channels() const = 0;
+  virtual int64_t frames() const = 0;  // in all (for progress)
+  // Writes the next frames (at most kBlockFrames) of every channel to planar[c]; returns how
+  // many, 0 at the end. Only the last block may be short.
+  virtual size_t read(std::span<float* const> planar) = 0;
+};
+
+// Planar channels in memory as a BlockSource.
+class PlanarSignal : public BlockSource {
+ public:
+  explicit PlanarSignal(std::span<const std::vector<float>> channels) : channels_(channels) {}
+  int channels() const override { return static_cast<int>(channels_.size()); }
+  int64_t frames() const override { return channels_.empty() ? 0 : static_cast<int64_t>(channels_[0].size()); }
+  size_t read(std::span<float* const> planar) override;
+
+ private:
+  std::span<const std::vector<float>> channels_;
+  size_t at_ = 0;
+};
+
 class OfflineExecutor : public Clock, public MessageSink {
  public:
   using LogFn = std::function<void(const std::string&)>;
@@ -33,7 +58,9 @@ class OfflineExecutor : public Clock, public MessageSink {
   void start(const ConfigureContext& base);
   // One block: `input` holds graph.input_channels planar channels of kBlockFrames each.
   void step(std::span<const float* const> input);
-  // Runs a whole planar multichannel signal (padded with zeros to whole blocks).
+  // Runs a source to its end, block by block (the last block padded with zeros).
+  void run(BlockSource& source, const std::function<void(double)>& progress = {});
+  // The same for a whole planar multichannel signal in memory.
   void run(std::span<const std::vector<float>> channels, const std::function<void(double)>& progress = {});
   void stop();
 

@@ -35,6 +35,28 @@ struct AudioInfo {
 };
 AudioInfo read_audio_info(const std::filesystem::path& path);
 
+// Streams frames out of an audio file (any format libsndfile reads), so a recording of any
+// length is read in blocks. Throws AudioFileError as read_audio does.
+class AudioReader {
+ public:
+  explicit AudioReader(const std::filesystem::path& path);
+  ~AudioReader();
+  AudioReader(const AudioReader&) = delete;
+  AudioReader& operator=(const AudioReader&) = delete;
+  const AudioInfo& info() const { return info_; }
+  // Reads up to `frames` frames into `interleaved` (frames × channels floats); returns how many
+  // (0 at the end). Throws when the file ends before the frames its header promised.
+  int64_t read(float* interleaved, int64_t frames);
+  int64_t frames_read() const { return frames_read_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  void* file_ = nullptr;  // SNDFILE*
+  std::string path_;
+  AudioInfo info_;
+  int64_t frames_read_ = 0;
+};
+
 // Writes a 32-bit float WAV. Throws AudioFileError on failure.
 void write_wav(const std::filesystem::path& path, const AudioData& audio);
 void write_wav_mono(const std::filesystem::path& path, int sample_rate, const std::vector<float>& samples);

@@ -29,6 +29,9 @@ class StreamResampler {
   // Converts interleaved input frames; writes at most out.size()/channels frames and returns
   // how many it wrote. out must hold max_output_frames() frames.
   size_t process(std::span<const float> in, std::span<float> out);
+  // After the last input: writes what the filter still holds (at most out.size()/channels
+  // frames; call until it returns 0). Allocation-free as process().
+  size_t flush(std::span<float> out);
   size_t max_output_frames() const { return max_output_frames_; }
   // Group delay of the filter in output samples (what a consumer must skip to align).
   double delay_output_frames() const;
