@@ -132,6 +132,15 @@ nlohmann::json resolved_set(const rt::Graph& g) {
   return j;
 }
 
+// This process's peak resident memory in MB (Linux: VmHWM, which counts this program's image
+// only, unlike getrusage's maxrss after an exec); NaN where /proc is not there.
+double peak_resident_mb() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return std::nan("");
+}
+
 nlohmann::json statistics(const rt::Graph& g) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& h : g.agents) {
@@ -246,6 +255,7 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   manifest["statistics"] = statistics(graph);
   manifest["blocks"] = exec.blocks_done();
   manifest["wall_seconds"] = wall;
+  if (const double rss = peak_resident_mb(); std::isfinite(rss)) manifest["peak_rss_mb"] = rss;
   manifest["real_time_factor"] = seconds > 0 ? wall / seconds : 0.0;  // < 1 is faster than real time
   {
     std::ofstream m(tmp.path() / "manifest.json");

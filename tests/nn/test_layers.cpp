@@ -386,3 +386,32 @@ TEST(Layers, LoadChecksShapesAndNamesTheTensor) {
     EXPECT_NE(std::string(e.what()).find("tensor 'lstm.weight_ih_l0' is missing"), std::string::npos);
   }
 }
+
+// A prepacked weight matrix gives the very bits of the unpacked product, for every width (one
+// frame at a time as a streaming model runs, and wider), shapes that need several cache blocks
+// included; a product with other weights, or wider than prepacked, still runs unpacked.
+TEST(Layers, PrepackedProductIsBitIdentical) {
+  for (auto [m, k] : {std::pair{768, 257}, std::pair{5, 3}, std::pair{1200, 900}}) {
+    const auto a = rand_vec(static_cast<size_t>(m) * k);
+    const auto other = rand_vec(static_cast<size_t>(m) * k);
+    const int max_n = 20;
+    const auto b = rand_vec(static_cast<size_t>(k) * max_n);
+    Gemm plain, packed;
+    plain.reserve(m, max_n, k);
+    packed.reserve(m, max_n, k);
+    packed.prepack(a.data(), m, k, m, 4);
+    for (int n : {1, 2, 3, 4, 7, 20}) {
+      std::vector<float> c1(static_cast<size_t>(m) * n, 0.5f), c2 = c1, c3 = c1, c4 = c1;
+      plain.run(m, n, k, a.data(), m, b.data(), k, c1.data(), m);
+      packed.run(m, n, k, a.data(), m, b.data(), k, c2.data(), m);
+      EXPECT_EQ(c1, c2) << m << "x" << k << ", n = " << n;
+      if (n <= 4) {
+        EXPECT_TRUE(packed.uses_prepacked(a.data(), m, n, k, m)) << m << "x" << k << ", n = " << n;
+      }
+      EXPECT_FALSE(packed.uses_prepacked(other.data(), m, n, k, m));
+      plain.run(m, n, k, other.data(), m, b.data(), k, c3.data(), m);
+      packed.run(m, n, k, other.data(), m, b.data(), k, c4.data(), m);
+      EXPECT_EQ(c3, c4) << "other weights, " << m << "x" << k << ", n = " << n;
+    }
+  }
+}

@@ -89,3 +89,16 @@ TEST(NnAllocation, LayersAllocateNothingAfterReserve) {
   for (int n : {T, 1, 7, 100, 333, T}) step(n);
   EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
 }
+
+// One frame at a time through prepacked weights (a streaming model's path) allocates nothing.
+TEST(NnAllocation, PrepackedProductsAllocateNothing) {
+  const int C = 257, H = 192;
+  Linear lin = Linear::from_torch(rnd({H, C}), rnd({H}));
+  Gemm g;
+  lin.reserve(g, 1);
+  std::vector<float> x(C, 0.1f), y(H);
+  lin.forward(x.data(), 1, y.data(), g);
+  masa::test::start_counting_allocations();
+  for (int i = 0; i < 10; ++i) lin.forward(x.data(), 1, y.data(), g);
+  EXPECT_EQ(masa::test::stop_counting_allocations(), 0);
+}

@@ -128,7 +128,10 @@ void GccPhat::spectra_to_lags() {
     int used = 0;
     for (int i = 0; i < nb; ++i) {
       const std::complex<float> g = xa[static_cast<size_t>(i)] * std::conj(xb[static_cast<size_t>(i)]);
-      const float m = std::abs(g);
+      // |g| as glibc's hypotf computes it (the double sum of squares, rounded once), inline: the
+      // library call was a fifth of soundloc's offline CPU. Same value for finite g.
+      const float m = static_cast<float>(std::sqrt(static_cast<double>(g.real()) * g.real() +
+                                                   static_cast<double>(g.imag()) * g.imag()));
       if (m > 1e-20f) {
         cross[kmin_ + i] = {g.real() / m, g.imag() / m};
         ++used;

@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string_view>
+#include <vector>
+#include <algorithm>
 
 #include "gemm_kernel.hpp"
 
@@ -40,6 +42,18 @@ const char* kernel_name() { return active().name; }
 struct Gemm::Impl {
   std::unique_ptr<float, AlignedFree> a, b;
   size_t size_a = 0, size_b = 0;
+  struct Packed {
+    const float* a;
+    int64_t m, k, lda, mc, kc;
+    std::unique_ptr<float, AlignedFree> data;
+    size_t size = 0;
+  };
+  std::vector<Packed> packed;
+  const Packed* find(const float* a, int64_t m, int64_t k, int64_t lda, int64_t mc, int64_t kc) const {
+    for (const auto& p : packed)
+      if (p.a == a && p.m == m && p.k == k && p.lda == lda && p.mc == mc && p.kc == kc) return &p;
+    return nullptr;
+  }
   static void grow(std::unique_ptr<float, AlignedFree>& p, size_t& have, size_t need) {
     if (need <= have) return;
     const size_t bytes = ((need * sizeof(float) + 63) / 64) * 64;
@@ -69,6 +83,28 @@ void Gemm::reserve(int64_t m, int64_t n, int64_t k) {
   }
 }
 
+void Gemm::prepack(const float* a, int64_t m, int64_t k, int64_t lda, int64_t max_n) {
+  if (m <= 0 || k <= 0) return;
+  std::erase_if(impl_->packed, [&](const Impl::Packed& p) { return p.a == a; });
+  for (int64_t n = 1; n <= std::min<int64_t>(max_n, 16); ++n) {
+    int64_t mc, nc, kc;
+    active().blocking(m, n, k, mc, nc, kc);
+    mc = std::min(mc, m);
+    if (impl_->find(a, m, k, lda, mc, kc) != nullptr) continue;
+    Impl::Packed p{a, m, k, lda, mc, kc, nullptr, 0};
+    const int64_t blocks = ((m + mc - 1) / mc) * ((k + kc - 1) / kc);
+    Impl::grow(p.data, p.size, static_cast<size_t>(blocks * kernel::packed_block_stride(mc, kc)));
+    active().pack_a(m, k, a, lda, mc, kc, p.data.get());
+    impl_->packed.push_back(std::move(p));
+  }
+}
+
+bool Gemm::uses_prepacked(const float* a, int64_t m, int64_t n, int64_t k, int64_t lda) const {
+  int64_t mc, nc, kc;
+  active().blocking(m, n, k, mc, nc, kc);
+  return impl_->find(a, m, k, lda, std::min(mc, m), kc) != nullptr;
+}
+
 void Gemm::run(int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, const float* b, int64_t ldb, float* c,
                int64_t ldc) const {
   if (m <= 0 || n <= 0 || k <= 0) return;
@@ -77,6 +113,10 @@ void Gemm::run(int64_t m, int64_t n, int64_t k, const float* a, int64_t lda, con
   if (static_cast<size_t>(kc * std::min(mc, m)) > impl_->size_a ||
       static_cast<size_t>(kc * std::min(nc, n)) > impl_->size_b) {
     throw std::logic_error("nn::Gemm: product shape was not reserved");
+  }
+  if (const auto* p = impl_->find(a, m, k, lda, std::min(mc, m), kc); p != nullptr) {
+    active().gemm_packed(m, n, k, p->data.get(), b, ldb, c, ldc, impl_->b.get(), mc, nc, kc);
+    return;
   }
   active().gemm(m, n, k, a, lda, b, ldb, c, ldc, impl_->a.get(), impl_->b.get(), mc, nc, kc);
 }

@@ -228,6 +228,10 @@ void LstmState::reserve(const Lstm& lstm, int max_frames) {
   for (int n = 0; n < lstm.layers; ++n) {
     const int in = n == 0 ? lstm.input : lstm.output_size();
     gemm_.reserve(4 * H, max_frames, in);
+    for (int d = 0; d < nd; ++d) {
+      const auto& w = lstm.dirs[static_cast<size_t>(n * nd + d)].w_ih;
+      gemm_.prepack(w.data(), 4 * H, in, 4 * H, max_frames);
+    }
   }
 }
 

@@ -2,6 +2,7 @@
 // The in-process message bus of the offline executor: one FIFO per topic holding copies of the
 // published messages until they are due. Single-threaded by design (the offline executor).
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,7 +46,7 @@ class TopicQueue {
   bool push(const void* message, const Entry& entry);
   bool empty() const { return count_ == 0; }
   const Entry& front_entry() const { return entries_[head_]; }
-  const void* front_message() const { return storage_.data() + head_ * type_->size; }
+  const void* front_message() const { return storage_.get() + head_ * type_->size; }
   void pop();
   uint64_t published() const { return next_sequence_; }
   uint64_t dropped() const { return dropped_; }
@@ -57,7 +58,10 @@ class TopicQueue {
   TopicSettings settings_;
   std::vector<Subscriber> subscribers_;
   std::vector<const AgentHost*> publishers_;
-  std::vector<unsigned char> storage_;
+  // depth slots, allocated once and never zeroed: the pages of slots never written are never
+  // touched, so a deep queue costs memory only for what is in flight (the ring restarts at slot 0
+  // whenever it empties).
+  std::unique_ptr<unsigned char[]> storage_;
   std::vector<Entry> entries_;
   size_t head_ = 0, count_ = 0;
   uint64_t next_sequence_ = 0;

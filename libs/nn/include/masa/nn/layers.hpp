@@ -101,7 +101,12 @@ struct Linear {
   Vector b;
   static Linear from_torch(const Tensor& weight, const Tensor& bias);
   static Linear load(const SafeTensors& st, const std::string& prefix, int in, int out);
-  void reserve(Gemm& g, int max_frames) const { g.reserve(out, max_frames, in); }
+  // Also packs W for products of up to max_frames frames (Gemm::prepack): this Linear must stay
+  // where it is while g is used with it.
+  void reserve(Gemm& g, int max_frames) const {
+    g.reserve(out, max_frames, in);
+    g.prepack(w.data(), out, in, out, max_frames);
+  }
   void forward(const float* x, int frames, float* y, const Gemm& g) const;  // y = W x + b
 };
 
