@@ -1,11 +1,14 @@
 // masa run SET --input WAV --out DIR [--set agent.param=value]...
+// masa run SET --input-list FILE | --input-dir DIR --out DIR [-j N] [--skip-existing]: many recordings.
 #include <cstdio>
 #include <iostream>
 
 #include <spdlog/spdlog.h>
 
+#include "batch_run.hpp"
 #include "command_registry.hpp"
 #include "dashboard_server.hpp"
+#include "masa/runtime/set_config.hpp"
 #include "offline_run.hpp"
 
 #include <chrono>
@@ -20,8 +23,22 @@ std::function<int()> add_run(CLI::App& app) {
   auto req = std::make_shared<masa::cli::OfflineRunRequest>();
   auto json = std::make_shared<bool>(false);
   app.add_option("set", req->set, "agent set: a name from configs/sets/ or a YAML path")->required();
-  app.add_option("-i,--input", req->input, "multichannel WAV, one channel per mic (48 kHz; other rates are resampled)")->required();
-  app.add_option("-o,--out", req->out, "result directory (written whole or not at all)")->required();
+  auto batch = std::make_shared<masa::cli::BatchRequest>();
+  // Exactly one of the three (a usage error otherwise).
+  auto* inputs = app.add_option_group("input", "what to run on: one of");
+  inputs->add_option("-i,--input", req->input, "multichannel WAV, one channel per mic (48 kHz; other rates are resampled)");
+  inputs->add_option("--input-list", batch->input_list,
+                     "many recordings: a file of paths, one per line (relative ones from the list's folder; '#' comments)");
+  inputs->add_option("--input-dir", batch->input_dir, "many recordings: every .wav/.flac in this folder");
+  inputs->require_option(1);
+  app.add_option("-o,--out", req->out,
+                 "result directory (written whole or not at all); with many recordings, the folder of their result "
+                 "directories (one per recording, named by its file's stem) and summary.md/.json")
+      ->required();
+  app.add_option("-j,--jobs", batch->jobs, "many recordings: how many run at once (one process each)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_flag("--skip-existing", batch->skip_existing, "many recordings: do not run again those whose result directory is complete");
   app.add_option("--set", req->overrides, "override a parameter: AGENT.PARAM=VALUE (repeatable)");
   app.add_flag("--overwrite", req->overwrite, "replace an existing result directory");
   app.add_flag("--json", *json, "print the manifest as JSON");
@@ -31,6 +48,19 @@ std::function<int()> add_run(CLI::App& app) {
   app.add_option("--dashboard-port", *port, "port of the dashboard (0 = any free port)")->capture_default_str();
   app.footer("Writes DIR/audio/*.wav (every audio output), DIR/topics/*.jsonl (every topic) and DIR/manifest.json.");
   return [=] {
+    if (!batch->input_list.empty() || !batch->input_dir.empty()) {
+      if (*dashboard) throw masa::rt::ConfigError("--dashboard: one recording at a time (not with --input-list/--input-dir)");
+      batch->set = req->set;
+      batch->out = req->out;
+      batch->overrides = req->overrides;
+      batch->overwrite = req->overwrite;
+      const auto summary = masa::cli::run_batch(*batch, [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); });
+      if (*json) std::cout << summary.dump(2) << "\n";
+      std::printf("%d ok, %d failed, %d skipped; %.1f s of audio in %.1f s → %s\n", summary["ok"].get<int>(),
+                  summary["failed"].get<int>(), summary["skipped"].get<int>(), summary["audio_seconds"].get<double>(),
+                  summary["wall_seconds"].get<double>(), (req->out / "summary.md").string().c_str());
+      return summary["failed"].get<int>() == 0 ? masa::cli::kExitOk : masa::cli::kExitBadInput;
+    }
     std::unique_ptr<masa::cli::EventHub> hub;
     std::unique_ptr<masa::cli::DashboardServer> server;
     if (*dashboard) {

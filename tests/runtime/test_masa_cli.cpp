@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -300,4 +301,67 @@ TEST(MasaAgents, DocsAreGeneratedFromTheDeclarations) {
   std::stringstream doc;
   doc << in.rdbuf();
   EXPECT_EQ(doc.str(), r.output) << "docs/agents.md is stale: run `build/apps/masa/masa agents --markdown > docs/agents.md`";
+}
+
+// Many recordings: a folder, two at a time, one result directory each, a failure reported in the
+// summary (exit 1) without stopping the others; a list with relative entries and comments; a
+// rerun that skips what is complete; and refusals before anything runs.
+TEST_F(MasaRun, ManyRecordingsFromAFolderRunSideBySideWithASummary) {
+  fs::create_directories(dir_ / "in");
+  for (const char* n : {"one.wav", "two.wav"}) fs::rename(wav(n, 48000, 3, 1.0), dir_ / "in" / n);
+  std::ofstream(dir_ / "in/broken.wav") << "not audio";
+  std::ofstream(dir_ / "in/notes.txt") << "not a recording";
+  const Result r = masa_cmd("run Levels --input-dir " + (dir_ / "in").string() + " --out " + (dir_ / "out").string() + " -j 2");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("2 ok, 1 failed, 0 skipped"), std::string::npos) << r.output;
+  const auto s = nlohmann::json::parse(std::ifstream(dir_ / "out/summary.json"));
+  ASSERT_EQ(s["recordings"].size(), 3u);  // notes.txt is not a recording
+  std::map<std::string, std::string> status;
+  for (const auto& row : s["recordings"]) status[fs::path(row["input"].get<std::string>()).filename().string()] = row["status"];
+  EXPECT_EQ(status["one.wav"], "ok");
+  EXPECT_EQ(status["two.wav"], "ok");
+  EXPECT_EQ(status["broken.wav"], "failed");
+  EXPECT_TRUE(fs::exists(dir_ / "out/one/manifest.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "out/two/manifest.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "out/broken"));
+  std::ifstream md(dir_ / "out/summary.md");
+  const std::string table((std::istreambuf_iterator<char>(md)), {});
+  EXPECT_NE(table.find("| broken.wav | failed |"), std::string::npos) << table;
+  EXPECT_NE(table.find("cannot read as audio"), std::string::npos) << table;
+}
+
+TEST_F(MasaRun, AnInputListIsReadFromItsFolderAndARerunSkipsWhatIsDone) {
+  fs::create_directories(dir_ / "lists/audio");
+  fs::rename(wav("a.wav", 48000, 3, 1.0), dir_ / "lists/audio/a.wav");
+  std::ofstream(dir_ / "lists/set.txt") << "# field recordings\n\naudio/a.wav\n";
+  const std::string cmd = "run Levels --input-list " + (dir_ / "lists/set.txt").string() + " --out " + (dir_ / "out").string();
+  Result r = masa_cmd(cmd);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "out/a/manifest.json"));
+  r = masa_cmd(cmd + " --skip-existing");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("0 ok, 0 failed, 1 skipped"), std::string::npos) << r.output;
+  r = masa_cmd(cmd);  // neither skipped nor overwritten: that recording fails, the result stays
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("already exists"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "out/a/manifest.json"));
+}
+
+TEST_F(MasaRun, ManyRecordingsAreRefusedBeforeAnythingRuns) {
+  fs::create_directories(dir_ / "in");
+  fs::rename(wav("x.wav", 48000, 3, 0.5), dir_ / "in/x.wav");
+  fs::rename(wav("x2.wav", 48000, 3, 0.5), dir_ / "in/x.flac");  // same stem, other extension
+  Result r = masa_cmd("run Levels --input-dir " + (dir_ / "in").string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("would share the result directory"), std::string::npos) << r.output;
+  expect_nothing_written();
+  std::ofstream(dir_ / "list.txt") << "missing.wav\n";
+  r = masa_cmd("run Levels --input-list " + (dir_ / "list.txt").string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("list.txt:1: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("missing.wav: no such file"), std::string::npos) << r.output;
+  expect_nothing_written();
+  // One input source, not two, and not none.
+  EXPECT_EQ(masa_cmd("run Levels --input x.wav --input-dir " + (dir_ / "in").string() + " --out o").code, 2);
+  EXPECT_EQ(masa_cmd("run Levels --out o").code, 2);
 }
