@@ -52,6 +52,8 @@ class DoaOptimizerAgent : public rt::Agent {
             "after a reset keep Q_best (the paper's listing read literally) instead of forgetting it (reference code)");
     d.param("best_is_measured", &p_.optimizer.best_is_measured_theta,
             "remember as θ_best the θ_corr the quality was measured for, instead of the paper's next candidate");
+    d.param("reset_moments", &p_.optimizer.reset_moments,
+            "zero the Adam moments m and v at a reset to the best DOA (the reference's current code); off keeps them");
     d.param("probe_start", &p_.optimizer.probe_start_deg,
             "not the paper: after a start or reset measure Q there, step this far and take the first gradient between the two "
             "(0 = the paper's first gradient against θ = 0°, a kick toward 0°)")

@@ -115,6 +115,34 @@ TEST(DoaOptimizer, LiteralReadingKeepsTheBestQualityAcrossResets) {
   EXPECT_DOUBLE_EQ(opt.theta(), theta_at_best);
 }
 
+// The reference's current code zeroes Adam's moments at a reset; by default (the paper's listing,
+// which says nothing) they are kept.
+TEST(DoaOptimizer, ResetMomentsZeroesMAndVAtAResetOnlyWhenAsked) {
+  for (bool zero : {false, true}) {
+    OptimizerParams p = stoi_params();
+    p.reset_moments = zero;
+    DoaOptimizer opt;
+    opt.configure(p);
+    opt.start(12.0);
+    for (int k = 0; k < 3; ++k) opt.update(0.80);
+    opt.update(0.85);
+    for (int k = 0; k < 9; ++k) opt.update(0.70 - 0.01 * k);
+    const double m = opt.state().m, v = opt.state().v;
+    ASSERT_NE(m, 0.0);
+    opt.update(0.60);
+    ASSERT_EQ(opt.state().resets, 1);
+    if (zero) {
+      EXPECT_EQ(opt.state().m, 0.0);
+      EXPECT_EQ(opt.state().v, 0.0);
+    } else {
+      EXPECT_NE(opt.state().m, 0.0);  // kept (and updated by the window that caused the reset)
+      EXPECT_GT(opt.state().v, 0.0);
+      EXPECT_NE(opt.state().m, m);
+      EXPECT_NE(opt.state().v, v);
+    }
+  }
+}
+
 TEST(DoaOptimizer, AnImprovementRestartsTheCountOfWindowsWithout) {
   DoaOptimizer opt;
   opt.configure(stoi_params());

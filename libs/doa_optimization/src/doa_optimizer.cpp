@@ -147,6 +147,10 @@ void DoaOptimizer::reset_to(double theta) {
   s_.q_c = 0.0;
   s_.i_nocorr = 0;
   s_.i_calc = 0;
+  if (p_.reset_moments) {
+    s_.m = 0.0;
+    s_.v = 0.0;
+  }
   s_.probe_pending = p_.probe_start_deg > 0.0;
 }
 

@@ -43,6 +43,10 @@ struct OptimizerParams {
   // best_is_measured_theta: θ_best ← θ_p (the θ_corr that Q_c was measured for) instead of
   // the paper's θ_c (the candidate after the step).
   bool best_is_measured_theta = false;
+  // reset_moments: zero Adam's moments m and v at a reset to θ_best, as the reference's current
+  // code does; off keeps them (the paper's listing says nothing), so the momentum that led away
+  // from θ_best carries on after returning to it.
+  bool reset_moments = false;
   // probe_start_deg > 0: not the paper. After a start or a reset the paper's state θ_p = Q_p = 0
   // makes the first gradient (Q_MAX − Q)/θ_c, a kick toward 0° whatever the landscape. With a
   // probe the first window only measures Q at θ_c, then θ_c moves by this many degrees, and the
