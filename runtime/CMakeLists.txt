@@ -1,3 +1,4 @@
+find_package(Threads REQUIRED)
 masa_library(runtime
   SOURCES
     src/agent.cpp
@@ -5,6 +6,7 @@ masa_library(runtime
     src/array_config.cpp
     src/audio_edge.cpp
     src/bus.cpp
+    src/deferred_work.cpp
     src/graph.cpp
     src/messages.cpp
     src/offline_executor.cpp
@@ -15,7 +17,7 @@ masa_library(runtime
     src/set_config.cpp
     src/topic_type.cpp
   DEPS masa::core masa::array_geometry masa::dsp masa::audio_io nlohmann_json::nlohmann_json
-  PRIVATE_DEPS yaml-cpp)
+  PRIVATE_DEPS yaml-cpp Threads::Threads)
 target_compile_definitions(masa_runtime PRIVATE MASA_SOURCE_DIR="${MASA_SOURCE_DIR}")
 add_subdirectory(live)
 add_subdirectory(dds)

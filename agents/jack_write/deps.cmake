@@ -1,1 +1,1 @@
-target_link_libraries(masa_agents PUBLIC masa::live)
+target_link_libraries(masa_agents PUBLIC masa::stream_buffers)

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "masa/dsp/resampler.hpp"
-#include "masa/live/jitter_buffer.hpp"
+#include "masa/stream_buffers/jitter_buffer.hpp"
 #include "masa/runtime/registry.hpp"
 
 namespace masa::agents {
@@ -89,7 +89,7 @@ class JackWrite : public rt::Agent {
   double rate_ = 16000.0;
   int channels_ = 1, channel_ = 0;
   double buffer_s_ = 1.0, target_s_ = 0.0;
-  live::JitterBuffer jb_;
+  buffers::JitterBuffer jb_;
   dsp::StreamResampler up_;
   std::vector<float> up_out_, mono_;
   rt::Counter *underruns_ = nullptr, *overruns_ = nullptr, *dropped_ = nullptr, *silence_ = nullptr, *received_ = nullptr;

@@ -4,19 +4,19 @@
 // /jackaudio_filtered (16 kHz mono) is kept in a ring of one capture window (t_w); every hop
 // (t_h) samples, sample-accurately, the last window is checked — non-finite samples, digital
 // silence, clipping, and the share of its 10 ms WebRTC VAD frames that were speech — and, when
-// it passes, handed to a worker thread that runs the quality model. The estimates are smoothed as
+// it passes, handed to the host's deferred work (rt::DeferredWork) that runs the quality model. The estimates are smoothed as
 // the paper writes it, Q_k ← α·Q_new + (1 − α)·Q_{k−1} (the first estimate starts the smoothing),
 // and published on /STOI, /SDR and /masa/quality.
 //
 // Timing. The window completes inside a /jackaudio_filtered callback; its result is published from
 // process(), at the end of a block, so every response time is a whole number of host blocks.
-// * Offline (ConfigureContext::realtime false): the result is awaited in the process() call of
-//   the first block ending at or after completion + deadline, and published there. Where it is
-//   published depends on the sample clock only, never on how fast the worker was: same input ⇒
-//   same output. With the default deadline (15 ms < one 21.3 ms block) that is the block in
-//   which the window completed.
-// * Live (realtime true): process() never waits. It publishes every result that is ready; one that
-//   is not ready by its deadline's block is published when it is, and counted as late.
+// * Offline (the host runs deferred work synchronously): the model runs in the process() call of
+//   the first block ending at or after completion + deadline, and its result is published there.
+//   Where it is published depends on the sample clock only: same input ⇒ same output. With the
+//   default deadline (15 ms < one 21.3 ms block) that is the block in which the window completed.
+// * Live (the host runs it on a worker thread): process() never waits. It publishes every result
+//   that is ready; one that is not ready by its deadline's block is published when it is, and
+//   counted as late. The agent cannot tell which host it has.
 // The reference (online_sqa.py) weights the previous value instead, Q ← w·Q_prev + (1 − w)·Q_new
 // with w = smooth_weight 0.9; in this file's terms that is α = 1 − w = 0.1 (sdr_alpha's default).
 #include <algorithm>
@@ -29,7 +29,6 @@
 #include "masa/runtime/registry.hpp"
 #include "masa/voice_activity/voice_activity_detector.hpp"
 #include "quality_estimator.hpp"
-#include "quality_worker.hpp"
 
 namespace masa::agents {
 
@@ -41,10 +40,10 @@ class OnlineSqa : public rt::Agent {
 
   void declare(rt::Declaration& d) override {
     d.doc("VAD-gated online speech-quality assessment of the enhanced speech: every hop the last capture window is "
-          "estimated (STOI and SI-SDR, non-intrusive model on a worker thread) when enough of it is speech, "
+          "estimated (STOI and SI-SDR, non-intrusive model, run off the audio path) when enough of it is speech, "
           "exponentially smoothed and published on /STOI, /SDR and /masa/quality.");
     d.latency_doc("a window's estimate is published at the end of the first block ending at or after its completion + "
-                  "deadline (offline the worker's result is awaited there; live it is published as soon as it is ready)");
+                  "deadline (offline the model runs there; live it runs on a worker and is published as soon as it is ready)");
     d.subscribe<msg::JackAudio>("/jackaudio_filtered", "16 kHz mono enhanced speech",
                                 [this](const msg::JackAudio& m, const rt::MessageInfo&) { on_audio(m); });
     stoi_pub_ = &d.publisher<msg::Float32>("/STOI", "smoothed STOI estimate, [0, 1]");
@@ -92,7 +91,6 @@ class OnlineSqa : public rt::Agent {
   }
 
   void configure(const rt::ConfigureContext& ctx) override {
-    realtime_ = ctx.realtime;
     window_ = static_cast<int>(std::lround(window_s_ * kRate));
     hop_ = static_cast<int>(std::lround(hop_s_ * kRate));
     deadline_ = rt::seconds_to_samples(deadline_s_);
@@ -117,41 +115,47 @@ class OnlineSqa : public rt::Agent {
     vad_ring_.assign(static_cast<size_t>(window_ / frame_ + 4), 0);
     if (ctx.info) {
       ctx.info("onlinesqa: " + estimator_->describe() + " from " + path.string() + "; window " + std::to_string(window_) +
-               " samples, hop " + std::to_string(hop_) + (realtime_ ? ", live (never waits)" : ", offline (deterministic)"));
+               " samples, hop " + std::to_string(hop_));
     }
+    jobs_.assign(kSlots, Job{});
+    for (auto& j : jobs_) j.samples.assign(static_cast<size_t>(window_), 0.0f);
+    work_ = ctx.make_deferred_work();
     reset();
   }
 
   void activate() override {
     reset();
-    if (estimator_) worker_.start(*estimator_, window_, kSlots);
+    if (estimator_ && work_) work_->start([this](int slot) { estimate(jobs_[static_cast<size_t>(slot)]); }, kSlots);
   }
 
-  void deactivate() override { worker_.stop(); }
+  void deactivate() override {
+    if (work_) work_->stop();
+  }
 
   void process(const rt::Block& block) override {
-    const int64_t end = block.end().sample;
-    while (worker_.pending()) {
-      sqa::QualityJob& job = worker_.oldest();
-      const bool due = end >= job.completed_at + deadline_;
-      if (!realtime_) {
-        if (!due) break;
-        worker_.wait_oldest();
-      } else if (!worker_.oldest_ready()) {
-        if (due && block.start.sample > job.completed_at + deadline_ && !job.late) {
-          job.late = true;
-          late_->add();
-        }
-        break;
-      }
-      publish(job, end);
-      worker_.collect();
+    while (work_->pending()) {
+      const auto p = work_->poll(block.start.sample, block.end().sample);
+      if (p.became_late) late_->add();
+      if (p.slot < 0) break;
+      publish(jobs_[static_cast<size_t>(p.slot)], block.end().sample);
+      work_->release();
     }
   }
 
   int64_t latency_samples() const override { return deadline_; }
 
  private:
+  // One window handed to the deferred work; the agent writes it before submitting, the work
+  // writes result and failed, the agent reads them after poll() gives the slot.
+  struct Job {
+    std::vector<float> samples;
+    int64_t window_end_clock = 0;  // sample clock (48 kHz) just after the window's last sample
+    int64_t completed_at = 0;      // host clock when the window completed at the agent
+    float speech_share = 0.0f;
+    sqa::WindowQuality result;
+    bool failed = false;
+  };
+
   void reset() {
     received_ = 0;
     next_end_ = window_;
@@ -227,23 +231,33 @@ class OnlineSqa : public rt::Agent {
       low_speech_->add();
       return;
     }
-    sqa::QualityJob* job = worker_.free_slot();
-    if (job == nullptr) {
+    const int slot = work_->free_slot();
+    if (slot < 0) {
       busy_->add();
       return;
     }
+    Job* job = &jobs_[static_cast<size_t>(slot)];
     std::copy(audio_.begin() + static_cast<std::ptrdiff_t>(start), audio_.end(), job->samples.begin());
     std::copy(audio_.begin(), audio_.begin() + static_cast<std::ptrdiff_t>(start),
               job->samples.begin() + static_cast<std::ptrdiff_t>(window_ - static_cast<int>(start)));
     job->window_end_clock = window_end_clock;
     job->completed_at = now().sample;
     job->speech_share = share;
-    job->late = false;
-    worker_.submit();
+    work_->submit(job->completed_at + deadline_);
     assessed_->add();
   }
 
-  void publish(const sqa::QualityJob& job, int64_t publish_clock) {
+  // On the host's deferred-work thread (offline: in process()).
+  void estimate(Job& job) {
+    try {
+      job.result = estimator_->estimate(job.samples);
+      job.failed = !std::isfinite(job.result.stoi) || !std::isfinite(job.result.si_sdr_db);
+    } catch (...) {
+      job.failed = true;
+    }
+  }
+
+  void publish(const Job& job, int64_t publish_clock) {
     if (job.failed) {
       failed_->add();
       return;
@@ -292,12 +306,12 @@ class OnlineSqa : public rt::Agent {
               *clipped_ = nullptr, *non_finite_ = nullptr, *busy_ = nullptr, *failed_ = nullptr, *late_ = nullptr,
               *vad_frames_ = nullptr, *vad_speech_ = nullptr;
 
-  bool realtime_ = false;
   int window_ = 48000, hop_ = 24000, frame_ = 160;
   int64_t deadline_ = 720;
   vad::VoiceActivityDetector vad_;
   std::unique_ptr<sqa::QualityEstimator> estimator_;
-  sqa::QualityWorker worker_;
+  std::vector<Job> jobs_;
+  std::unique_ptr<rt::DeferredWork> work_;
   std::vector<float> audio_, frame_buf_;
   std::vector<uint8_t> vad_ring_;
   int64_t received_ = 0, next_end_ = 0, frames_done_ = 0;

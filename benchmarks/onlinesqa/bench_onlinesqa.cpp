@@ -11,7 +11,8 @@
 
 #include "masa/quality_estimation/qe_small.hpp"
 #include "masa/voice_activity/voice_activity_detector.hpp"
-#include "onlinesqa/quality_worker.hpp"
+#include "masa/runtime/deferred_work.hpp"
+#include "onlinesqa/quality_estimator.hpp"
 
 using namespace masa;
 
@@ -52,24 +53,27 @@ static void BM_QeSmallWindow(benchmark::State& state) {
 }
 BENCHMARK(BM_QeSmallWindow)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Window handed to the worker → result ready on the agent's side (what onlinesqa adds to a
-// window's response time before the host's block boundary).
+// Window handed to the live host's deferred work → result ready on the agent's side (what
+// onlinesqa adds to a window's response time before the host's block boundary).
 static void BM_OnlineSqaHandoffToResult(benchmark::State& state) {
   auto est = agent_estimator();
   est->prepare(kWindow);
-  agents::sqa::QualityWorker worker;
-  worker.start(*est, kWindow, 4);
+  std::vector<std::vector<float>> slots(4, std::vector<float>(kWindow));
+  std::vector<agents::sqa::WindowQuality> results(4);
+  auto work = rt::make_threaded_work();
+  work->start([&](int s) { results[static_cast<size_t>(s)] = est->estimate(slots[static_cast<size_t>(s)]); }, 4);
   const auto x = test_window();
   for (auto _ : state) {
-    auto* job = worker.free_slot();
-    std::copy(x.begin(), x.end(), job->samples.begin());
-    worker.submit();
-    while (!worker.oldest_ready()) {
+    const int s = work->free_slot();
+    std::copy(x.begin(), x.end(), slots[static_cast<size_t>(s)].begin());
+    work->submit(0);
+    rt::DeferredWork::Poll p;
+    while ((p = work->poll(0, 0)).slot < 0) {
     }
-    benchmark::DoNotOptimize(worker.oldest().result);
-    worker.collect();
+    benchmark::DoNotOptimize(results[static_cast<size_t>(p.slot)]);
+    work->release();
   }
-  worker.stop();
+  work->stop();
 }
 BENCHMARK(BM_OnlineSqaHandoffToResult)->Unit(benchmark::kMillisecond)->UseRealTime();
 

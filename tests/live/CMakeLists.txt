@@ -1,6 +1,5 @@
 # Live executor, JACK clients and the coordinator. Tests labelled needs_jack start their own
 # `jackd -d dummy -r 48000 -p 1024` on a private server name (live_test_support.hpp).
-masa_test(live_ring_test SOURCES spsc_ring_test.cpp jitter_buffer_test.cpp DEPS masa::live LABELS unit)
 masa_test(live_executor_test SOURCES live_executor_test.cpp DEPS masa::live masa_test_agents masa_agents masa_test_allocation_counter LABELS needs_jack TIMEOUT 120)
 target_include_directories(live_executor_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

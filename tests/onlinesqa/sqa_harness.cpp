@@ -85,7 +85,8 @@ void SqaHarness::configure(bool realtime) {
   rt::ConfigureContext ctx;
   ctx.instance_name = "onlinesqa";
   ctx.data_dir = sqa_scratch_dir();
-  ctx.realtime = realtime;
+  // Live: the live executor's worker thread; offline: the default (synchronous at its due time).
+  if (realtime) ctx.deferred_work = rt::make_threaded_work;
   agent->configure(ctx);
   agent->activate();
 }

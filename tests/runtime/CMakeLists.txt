@@ -10,6 +10,10 @@ masa_test(test_realtime_allocation
   SOURCES test_realtime_allocation.cpp
   DEPS masa::runtime masa_test_agents masa_agents masa_test_allocation_counter
   LABELS unit)
+masa_test(test_deferred_work
+  SOURCES test_deferred_work.cpp
+  DEPS masa::runtime
+  LABELS unit)
 masa_test(test_offline_input
   SOURCES test_offline_input.cpp
   DEPS masa::runtime masa_test_allocation_counter

@@ -34,3 +34,14 @@ file(WRITE "${fftw_tree}/libs/other/bad.cpp" "void* q = fftw_plan_dft_c2r_1d(8, 
 add_test(NAME FftwPlanCheckRefusesAPlanOutsideLibsDsp COMMAND bash "${MASA_SOURCE_DIR}/scripts/check_fftw_plans.sh" "${fftw_tree}")
 set_tests_properties(FftwPlanCheckRefusesAPlanOutsideLibsDsp PROPERTIES LABELS unit TIMEOUT 60
   PASS_REGULAR_EXPRESSION "libs/other/bad.cpp:1:" FAIL_REGULAR_EXPRESSION "ok.cpp")
+
+# Agents unaware of hosting: no threads, locks, live host or libjack in agents/; the check fails on a tree that has them.
+add_test(NAME AgentsDoNotKnowHowTheyAreHosted COMMAND bash "${MASA_SOURCE_DIR}/scripts/check_agent_hosting.sh" "${MASA_SOURCE_DIR}")
+set_tests_properties(AgentsDoNotKnowHowTheyAreHosted PROPERTIES LABELS unit TIMEOUT 60)
+set(hosting_tree "${CMAKE_CURRENT_BINARY_DIR}/hosting_tree")
+file(MAKE_DIRECTORY "${hosting_tree}/agents/ok" "${hosting_tree}/agents/bad")
+file(WRITE "${hosting_tree}/agents/ok/ok.cpp" "#include <vector>\n")
+file(WRITE "${hosting_tree}/agents/bad/bad.cpp" "#include <vector>\n#include <thread>\n")
+add_test(NAME AgentHostingCheckRefusesAThreadInAnAgent COMMAND bash "${MASA_SOURCE_DIR}/scripts/check_agent_hosting.sh" "${hosting_tree}")
+set_tests_properties(AgentHostingCheckRefusesAThreadInAnAgent PROPERTIES LABELS unit TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "agents/bad/bad.cpp:2:" FAIL_REGULAR_EXPRESSION "ok.cpp")

@@ -6,10 +6,11 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "masa/live/spsc_ring.hpp"
+#include "masa/stream_buffers/spsc_ring.hpp"
 #include "masa/runtime/agent.hpp"
 
 namespace masa::live {
+using buffers::SpscSlots;
 
 jack_client_t* open_jack_client(const std::string& name) {
   jack_status_t status{};

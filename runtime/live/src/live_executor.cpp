@@ -8,9 +8,10 @@
 #include <cstring>
 #include <semaphore>
 
-#include "masa/live/spsc_ring.hpp"
+#include "masa/stream_buffers/spsc_ring.hpp"
 
 namespace masa::live {
+using buffers::SpscSlots;
 namespace {
 
 // What precedes every message in a ring.
@@ -298,7 +299,7 @@ void LiveExecutor::start(const rt::ConfigureContext& base) {
   // 1. Configure and activate every agent, on this thread, as its worker would.
   for (auto& w : I.workers) {
     rt::ConfigureContext ctx = base;
-    ctx.realtime = true;
+    ctx.deferred_work = rt::make_threaded_work;
     ctx.instance_name = w->host->name();
     ctx.array = graph_.array ? &*graph_.array : nullptr;
     tl_worker = w.get();

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "masa/array_geometry/array_geometry.hpp"
+#include "masa/runtime/deferred_work.hpp"
 #include "masa/runtime/parameters.hpp"
 #include "masa/runtime/statistics.hpp"
 #include "masa/runtime/time.hpp"
@@ -286,11 +287,12 @@ struct ConfigureContext {
   std::filesystem::path data_dir;                 // where configs/ and models/ live
   std::function<void(const std::string&)> info;   // set-up time logging (never in process())
   std::function<void(const std::string&)> warn;
-  // True under a host that keeps real time (the live executor): an agent that runs work on a
-  // thread of its own must never wait for it on the real-time path. False under the offline
-  // executor, where such an agent waits for its worker at a point fixed on the sample clock, so
-  // that the same input gives the same output (see agents/onlinesqa).
-  bool realtime = false;
+  // Where work taken off the audio path runs (deferred_work.hpp): the live executor gives a
+  // worker thread; empty means synchronously at its due time on the sample clock (offline).
+  DeferredWorkFactory deferred_work;
+  std::unique_ptr<DeferredWork> make_deferred_work() const {
+    return deferred_work ? deferred_work() : make_synchronous_work();
+  }
   // Resolves a path relative to data_dir unless absolute.
   std::filesystem::path resolve(const std::filesystem::path& p) const {
     return p.is_absolute() ? p : data_dir / p;

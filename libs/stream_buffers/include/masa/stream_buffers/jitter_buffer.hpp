@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace masa::live {
+namespace masa::buffers {
 
 struct JitterBufferParams {
   size_t capacity = 48000;  // samples held at most (1 s at 48 kHz)
@@ -84,4 +84,4 @@ class JitterBuffer {
   uint64_t underruns_ = 0, overruns_ = 0, dropped_samples_ = 0, silence_samples_ = 0;
 };
 
-}  // namespace masa::live
+}  // namespace masa::buffers

@@ -3,9 +3,9 @@
 #include <numeric>
 #include <vector>
 
-#include "masa/live/jitter_buffer.hpp"
+#include "masa/stream_buffers/jitter_buffer.hpp"
 
-using masa::live::JitterBuffer;
+using masa::buffers::JitterBuffer;
 
 TEST(JitterBuffer, WaitsForTheFillTargetThenPlaysInOrder) {
   JitterBuffer jb;

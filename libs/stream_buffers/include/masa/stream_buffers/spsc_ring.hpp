@@ -10,7 +10,7 @@
 #include <memory>
 #include <new>
 
-namespace masa::live {
+namespace masa::buffers {
 
 class SpscSlots {
  public:
@@ -65,4 +65,4 @@ class SpscSlots {
   alignas(64) std::atomic<size_t> read_{0};
 };
 
-}  // namespace masa::live
+}  // namespace masa::buffers

@@ -3,9 +3,9 @@
 #include <cstring>
 #include <thread>
 
-#include "masa/live/spsc_ring.hpp"
+#include "masa/stream_buffers/spsc_ring.hpp"
 
-using masa::live::SpscSlots;
+using masa::buffers::SpscSlots;
 
 TEST(SpscSlots, FifoFullAndEmpty) {
   SpscSlots r(sizeof(int), 3);
