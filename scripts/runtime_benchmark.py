@@ -82,8 +82,11 @@ def run_once(masa, set_name, wav, out_dir):
     # The child's own peak (VmHWM of its image, in the manifest): getrusage's maxrss would
     # include this Python process, whose pages the child had before exec.
     with open(os.path.join(out_dir, "manifest.json")) as f:
-        rss = json.load(f).get("peak_rss_mb")
-    return {"cpu_s": ru.ru_utime + ru.ru_stime, "rss_mb": rss, "wall_s": time.monotonic() - t0}
+        m = json.load(f)
+    # The agents' own process() time (the executor times every call); the rest is the runner.
+    agents_s = sum(a.get("process_total_s", 0.0) for a in m["statistics"].values())
+    return {"cpu_s": ru.ru_utime + ru.ru_stime, "rss_mb": m.get("peak_rss_mb"), "agents_s": agents_s,
+            "wall_s": time.monotonic() - t0}
 
 
 def main():
@@ -118,9 +121,10 @@ def main():
               "scene": a.scene, "repeats": a.repeats, "rows": []}
     print(f"`scripts/runtime_benchmark.py --lengths {a.lengths} --repeats {a.repeats}` on `{a.scene}`"
           f" (medians of {a.repeats} interleaved runs; start-up = the set on a 1-s input, subtracted):\n")
-    print("| set | start-up CPU (s) | " + " | ".join(f"CPU per audio s, {s:g} s" for s in lengths) + " | "
+    print("| set | start-up CPU (s) | " + " | ".join(f"CPU per audio s, {s:g} s" for s in lengths)
+          + f" | of which agents' process(), {lengths[-1]:g} s | "
           + " | ".join(f"peak RSS (MB), {s:g} s" for s in lengths) + " |")
-    print("|---|---|" + "---|" * (2 * len(lengths)))
+    print("|---|---|" + "---|" * (2 * len(lengths) + 1))
     for st in sets:
         start = statistics.median(x["cpu_s"] for x in runs[(st, 1.0)])
         per, rss = [], []
@@ -128,9 +132,12 @@ def main():
             cpu = statistics.median(x["cpu_s"] for x in runs[(st, s)])
             per.append((cpu - start) / (s - 1.0))
             rss.append(statistics.median(x["rss_mb"] for x in runs[(st, s)]))
+        longest = lengths[-1]
+        agents = statistics.median(x["agents_s"] for x in runs[(st, longest)]) / longest
         result["rows"].append({"set": st, "startup_cpu_s": start, "lengths_s": lengths, "cpu_per_audio_s": per,
-                               "peak_rss_mb": rss, "runs": {f"{s:g}": runs[(st, s)] for s in inputs}})
-        print(f"| {st} | {start:.3f} | " + " | ".join(f"{p:.4f}" for p in per) + " | "
+                               "agents_process_per_audio_s": agents, "peak_rss_mb": rss,
+                               "runs": {f"{s:g}": runs[(st, s)] for s in inputs}})
+        print(f"| {st} | {start:.3f} | " + " | ".join(f"{p:.4f}" for p in per) + f" | {agents:.4f} | "
               + " | ".join(f"{m:.1f}" for m in rss) + " |")
     if a.json:
         with open(a.json, "w") as f:
