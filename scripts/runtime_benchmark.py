@@ -83,8 +83,9 @@ def run_once(masa, set_name, wav, out_dir):
     # include this Python process, whose pages the child had before exec.
     with open(os.path.join(out_dir, "manifest.json")) as f:
         m = json.load(f)
-    # The agents' own process() time (the executor times every call); the rest is the runner.
-    agents_s = sum(a.get("process_total_s", 0.0) for a in m["statistics"].values())
+    # The agents' own time (the executor times every process() call, message callback and timer);
+    # the rest is the runner: reading, recording, writing.
+    agents_s = sum(a.get("process_total_s", 0.0) + a.get("callbacks_total_s", 0.0) for a in m["statistics"].values())
     return {"cpu_s": ru.ru_utime + ru.ru_stime, "rss_mb": m.get("peak_rss_mb"), "agents_s": agents_s,
             "wall_s": time.monotonic() - t0}
 
@@ -122,7 +123,7 @@ def main():
     print(f"`scripts/runtime_benchmark.py --lengths {a.lengths} --repeats {a.repeats}` on `{a.scene}`"
           f" (medians of {a.repeats} interleaved runs; start-up = the set on a 1-s input, subtracted):\n")
     print("| set | start-up CPU (s) | " + " | ".join(f"CPU per audio s, {s:g} s" for s in lengths)
-          + f" | of which agents' process(), {lengths[-1]:g} s | "
+          + f" | of which the agents', {lengths[-1]:g} s | "
           + " | ".join(f"peak RSS (MB), {s:g} s" for s in lengths) + " |")
     print("|---|---|" + "---|" * (2 * len(lengths) + 1))
     for st in sets:

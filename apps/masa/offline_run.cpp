@@ -149,6 +149,7 @@ nlohmann::json statistics(const rt::Graph& g) {
                      {"process_mean_us", s.mean_process_seconds() * 1e6},
                      {"process_max_us", s.process_seconds_max * 1e6},
                      {"process_total_s", s.process_seconds_total},
+                     {"callbacks_total_s", s.callback_seconds_total},
                      {"messages_received", s.messages_received},
                      {"messages_published", s.messages_published},
                      {"messages_dropped", s.messages_dropped},

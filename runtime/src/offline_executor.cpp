@@ -91,7 +91,9 @@ void OfflineExecutor::deliver_due(int64_t tick_start) {
       for (auto& s : q.subscribers()) {
         current_ = s.host;
         ++s.host->stats().messages_received;
+        const auto t0 = std::chrono::steady_clock::now();
         s.subscription->deliver(scratch_.data(), info);
+        s.host->stats().callback_seconds_total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
       current_ = nullptr;
     }
@@ -107,7 +109,9 @@ void OfflineExecutor::fire_timers(int64_t tick_start) {
       while (timer_next_due_[a][ti] <= tick_start) {
         current_ = &h;
         ++h.stats().timer_fires;
+        const auto t0 = std::chrono::steady_clock::now();
         t.fire(TimePoint{tick_start});
+        h.stats().callback_seconds_total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         ++timer_count_[a][ti];
         // Due times from the count, not by accumulation, so they never drift.
         timer_next_due_[a][ti] = seconds_to_samples(t.period_seconds() * static_cast<double>(timer_count_[a][ti]));

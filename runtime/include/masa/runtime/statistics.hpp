@@ -53,6 +53,9 @@ struct AgentStatistics {
   uint64_t messages_late = 0;     // delivered after their due time
   uint64_t messages_published = 0;
   uint64_t timer_fires = 0;
+  // Offline: wall time inside message callbacks and timers (an agent that works on messages,
+  // such as an enhancer, spends its time there rather than in process()).
+  double callback_seconds_total = 0.0;
 
   double mean_process_seconds() const {
     return process_calls ? process_seconds_total / static_cast<double>(process_calls) : 0.0;
