@@ -28,6 +28,9 @@ class SoundLoc : public rt::Agent {
     d.param("max_sources", &tp.max_sources, "most simultaneous sources (k-means clusters / published tracks)").range(1, 16);
     d.param("freq_min", &p_.gcc.freq_min, "lower edge of the GCC-PHAT band").unit("Hz").range(0.0, 24000.0);
     d.param("freq_max", &p_.gcc.freq_max, "upper edge of the GCC-PHAT band").unit("Hz").range(0.0, 24000.0);
+    d.param("phat_beta", &p_.gcc.phat_beta,
+            "PHAT-β weighting of the cross-spectrum, G/|G|^β: 1 = PHAT (every bin alike), lower = strong bins count more")
+        .range(0.0, 1.0);
     d.param("gcc_threshold", &p_.gcc_threshold,
             "least mean GCC-PHAT peak over the pairs, normalised by the bins used (1 = all bins agree; the reference's "
             "100/256 is 0.39)")

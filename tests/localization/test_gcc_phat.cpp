@@ -100,3 +100,31 @@ TEST(GccPhat, BandPowerFollowsTheSignal) {
   f.run(test::far_field(f.g, test::white_noise(0.2, 0.01, 1), 0.0), 4096);
   EXPECT_NEAR(10 * std::log10(p1 / f.gcc.band_power()), 20.0, 0.5);
 }
+
+// PHAT-β: the same lags for a clean source, the peak still normalised (1 when every bin agrees),
+// and β outside [0, 1] refused.
+TEST(GccPhat, PhatBetaKeepsTheLagsAndTheNormalisedPeak) {
+  const ArrayGeometry g = test::aira3();
+  const auto src = test::white_noise(0.2, 0.1, 9);
+  for (double beta : {0.0, 0.5, 0.8}) {
+    GccParams p;
+    p.phat_beta = beta;
+    GccPhat gcc;
+    gcc.configure(p, 3, geometry_to_pairs(g, 48000.0));
+    const auto x = test::far_field(g, src, 35.0);
+    for (size_t s : {size_t{1024}, size_t{2048}, size_t{3072}, size_t{4096}}) {
+      const float* ptrs[3] = {x[0].data() + s, x[1].data() + s, x[2].data() + s};
+      gcc.analyse_spectra(ptrs, 1024);
+    }
+    gcc.spectra_to_lags();
+    for (size_t k = 0; k < 3; ++k) {
+      EXPECT_NEAR(gcc.lags()[k].lag, azimuth_to_lag(gcc.pairs()[k], 35.0, 48000.0, 343.0), 0.15) << "beta " << beta;
+      EXPECT_GT(gcc.lags()[k].peak, 0.8) << "beta " << beta;
+      EXPECT_LE(gcc.lags()[k].peak, 1.0 + 1e-6) << "beta " << beta;
+    }
+  }
+  GccParams bad;
+  bad.phat_beta = 1.5;
+  GccPhat gcc;
+  EXPECT_THROW(gcc.configure(bad, 3, geometry_to_pairs(g, 48000.0)), std::invalid_argument);
+}

@@ -12,6 +12,7 @@ void GccPhat::configure(const GccParams& params, int channels, std::vector<MicPa
   if (!(params.freq_min >= 0) || !(params.freq_max > params.freq_min) || params.freq_max > params.sample_rate / 2) {
     throw std::invalid_argument("the band must satisfy 0 <= freq_min < freq_max <= fs/2");
   }
+  if (!(params.phat_beta >= 0.0 && params.phat_beta <= 1.0)) throw std::invalid_argument("phat_beta must be in [0, 1]");
   for (const auto& p : pairs) {
     if (p.a < 0 || p.b < 0 || p.a >= channels || p.b >= channels) throw std::invalid_argument("pair refers to a missing channel");
   }
@@ -125,7 +126,8 @@ void GccPhat::spectra_to_lags() {
     const auto& xa = band_[static_cast<size_t>(pairs_[p].a)];
     const auto& xb = band_[static_cast<size_t>(pairs_[p].b)];
     std::fill(cross, cross + nbins, std::complex<float>(0.0f, 0.0f));  // c2r destroys its input
-    int used = 0;
+    double used = 0.0;  // sum of the bins' weights (their count for PHAT)
+    const bool phat = params_.phat_beta == 1.0;
     for (int i = 0; i < nb; ++i) {
       const std::complex<float> g = xa[static_cast<size_t>(i)] * std::conj(xb[static_cast<size_t>(i)]);
       // |g| as glibc's hypotf computes it (the double sum of squares, rounded once), inline: the
@@ -133,12 +135,18 @@ void GccPhat::spectra_to_lags() {
       const float m = static_cast<float>(std::sqrt(static_cast<double>(g.real()) * g.real() +
                                                    static_cast<double>(g.imag()) * g.imag()));
       if (m > 1e-20f) {
-        cross[kmin_ + i] = {g.real() / m, g.imag() / m};
-        ++used;
+        if (phat) {
+          cross[kmin_ + i] = {g.real() / m, g.imag() / m};
+          used += 1.0;
+        } else {
+          const float w = std::pow(m, static_cast<float>(params_.phat_beta));
+          cross[kmin_ + i] = {g.real() / w, g.imag() / w};
+          used += static_cast<double>(m / w);
+        }
       }
     }
     fft_->inverse();
-    const double scale = used > 0 ? 1.0 / (2.0 * used) : 0.0;
+    const double scale = used > 0.0 ? 1.0 / (2.0 * used) : 0.0;
     corr_scale_[p] = scale;
     std::copy_n(xcorr, fft_size_, corr_[p].data());
 

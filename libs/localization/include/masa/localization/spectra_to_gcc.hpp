@@ -36,6 +36,10 @@ struct GccParams {
   // 8 kHz is where the wideband speech recordings end.
   double freq_min = 500.0;
   double freq_max = 8000.0;
+  // PHAT-β: each bin weighted G / |G|^β. 1 = PHAT (every bin counts alike); below 1 strong bins
+  // count more (less whitening of noise-dominated bins). The peak stays normalised to [-1, 1] by
+  // the sum of the weights |G|^(1-β).
+  double phat_beta = 1.0;
 };
 
 struct PairLag {
