@@ -5,6 +5,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "masa/core/target_clones.hpp"
+
 namespace masa::metrics {
 
 namespace {
@@ -60,7 +62,7 @@ namespace {
 // The hot loop: 300 000 dot products of ~117 taps for 30 s at 16 kHz. Cloned for AVX2/FMA
 // (picked at load time) because the default x86-64 target only has 2-wide SSE2; one call per
 // block so the dot product inlines.
-__attribute__((target_clones("arch=haswell", "default"))) void resample_block(const double* branch, int taps, int p, int q, int half,
+MASA_TARGET_CLONES("arch=haswell", "default") void resample_block(const double* branch, int taps, int p, int q, int half,
                                                                               long long first0, const double* buf, double* out,
                                                                               size_t m0, size_t m1) {
   for (size_t m = m0; m < m1; ++m) {

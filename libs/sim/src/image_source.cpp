@@ -7,6 +7,8 @@
 #include <map>
 #include <memory>
 
+#include "masa/core/target_clones.hpp"
+
 namespace masa::sim {
 
 namespace {
@@ -64,7 +66,7 @@ struct RenderTable {
 
 // Adds each arrival's fractional-delay pulse to its mic's response: the hot loop, built for
 // AVX2 as well where the CPU has it (no FMA, so every build gives the same bits).
-__attribute__((target_clones("avx2", "default"))) void render_arrivals(const Arrival* a, size_t n, float* const* outs,
+MASA_TARGET_CLONES("avx2", "default") void render_arrivals(const Arrival* a, size_t n, float* const* outs,
                                                                        size_t length, const RenderTable& t) {
   for (size_t i = 0; i < n; ++i) {
     const double n0f = std::floor(a[i].delay);
