@@ -1,10 +1,10 @@
 #include "masa/nn/gemm.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 #include <string_view>
 #include <vector>
-#include <algorithm>
 
 #include "gemm_kernel.hpp"
 
