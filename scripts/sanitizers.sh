@@ -21,6 +21,7 @@ cmake --build "$dir" -j "$jobs"
 # interoperability probe) deletes its RTPS endpoints through a base type of another size.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}"
+# Races inside Debian's uninstrumented DDS and HTTP libraries are suppressed (scripts/tsan.supp says why).
+export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp}"
 # UrbanTrainingSet.Labelled… (the seeded training set) needs more than its 300-s timeout under ASan.
 ctest --test-dir "$dir" -L "$labels" -E "Allocation|AllocTests|CounterSees|CounterIsArmed|UrbanTrainingSet.Labelled" -j "$jobs" --output-on-failure

@@ -90,6 +90,13 @@ struct Worker {
   std::atomic<uint32_t> edge_epoch{0};
   std::thread thread;
   std::atomic<uint64_t> dropped_periods{0};  // the callback found the tick ring full
+  // What statistics() reads while the worker runs: the worker copies its host's AgentStatistics
+  // here after every block (relaxed: numbers for reports, not synchronisation; reading the plain
+  // struct from another thread was a data race, found by TSan).
+  struct Snapshot {
+    std::atomic<uint64_t> calls{0}, received{0}, published{0}, timers{0};
+    std::atomic<double> total_s{0.0}, max_s{0.0};
+  } snap;
   std::vector<int64_t> timer_due, timer_count;
   std::vector<const float*> src_ptrs;
   int64_t block_end = 0;
@@ -512,7 +519,9 @@ void LiveExecutor::ticker_loop() {
 nlohmann::json LiveExecutor::statistics() const {
   nlohmann::json agents = nlohmann::json::array();
   for (const auto& w : impl_->workers) {
-    const auto& st = w->host->stats();
+    const auto& snap = w->snap;
+    const uint64_t calls = snap.calls.load(std::memory_order_relaxed);
+    const double total_s = snap.total_s.load(std::memory_order_relaxed);
     uint64_t inbox_drops = 0;
     for (const auto& in : w->inboxes) inbox_drops += in->dropped.load();
     nlohmann::json counters = nlohmann::json::object();
@@ -521,15 +530,15 @@ nlohmann::json LiveExecutor::statistics() const {
     for (const JackOut* jo : w->jack_outs) underruns += jo->underruns.load();
     agents.push_back({{"name", w->host->name()},
                       {"type", w->host->type()},
-                      {"process_calls", st.process_calls},
-                      {"process_ms_mean", st.mean_process_seconds() * 1e3},
-                      {"process_ms_max", st.process_seconds_max * 1e3},
+                      {"process_calls", calls},
+                      {"process_ms_mean", calls ? total_s / static_cast<double>(calls) * 1e3 : 0.0},
+                      {"process_ms_max", snap.max_s.load(std::memory_order_relaxed) * 1e3},
                       {"dropped_periods", w->dropped_periods.load()},
-                      {"messages_received", st.messages_received},
-                      {"messages_published", st.messages_published},
+                      {"messages_received", snap.received.load(std::memory_order_relaxed)},
+                      {"messages_published", snap.published.load(std::memory_order_relaxed)},
                       {"messages_dropped", inbox_drops},
                       {"output_underruns", underruns},
-                      {"timer_fires", st.timer_fires},
+                      {"timer_fires", snap.timers.load(std::memory_order_relaxed)},
                       {"counters", counters}});
   }
   uint64_t out_drops = 0;
@@ -616,6 +625,13 @@ void run_worker(Worker& w, rt::Graph& g, std::atomic<bool>& stopping) {
     ++st.process_calls;
     st.process_seconds_total += dt;
     st.process_seconds_max = std::max(st.process_seconds_max, dt);
+    constexpr auto relaxed = std::memory_order_relaxed;
+    w.snap.calls.store(st.process_calls, relaxed);
+    w.snap.received.store(st.messages_received, relaxed);
+    w.snap.published.store(st.messages_published, relaxed);
+    w.snap.timers.store(st.timer_fires, relaxed);
+    w.snap.total_s.store(st.process_seconds_total, relaxed);
+    w.snap.max_s.store(st.process_seconds_max, relaxed);
     for (size_t k = 0; k < w.out_edges.size(); ++k) {
       auto& e = g.edges[static_cast<size_t>(w.out_edges[k])];
       void* o = w.out_edge_rings[k]->write_slot();
