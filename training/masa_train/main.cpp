@@ -259,7 +259,7 @@ struct QualityArgs {
         ->capture_default_str();
     app.add_option("--rank-groups", o.rank_groups, "steering groups added to each batch")->capture_default_str();
     app.add_option("--rank-members", o.rank_members, "windows per steering group in a batch")->capture_default_str();
-    app.add_option("--select-by", o.select_by, "best checkpoint by 'loss' or 'steered-spearman'")
+    app.add_option("--select-by", o.select_by, "best checkpoint by 'loss', 'steered-spearman' or 'within-spearman'")
         ->capture_default_str();
     app.add_option("--train-scenes", o.train_scenes, "scenes labelled for training")->capture_default_str();
     app.add_option("--validation-scenes", o.validation_scenes, "held-out scenes")->capture_default_str();

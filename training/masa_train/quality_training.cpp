@@ -129,6 +129,9 @@ nlohmann::json validate_on(QeTorch& model, const WindowSet& s, const std::string
                                    {"si_sdr_spearman", mean_group_spearman(s.groups, dp, dt)}};
   if (select_by == "steered-spearman" && j.contains("steered"))
     loss = 1.0 - 0.5 * (j["steered"]["stoi"]["spearman"].get<double>() + j["steered"]["si_sdr"]["spearman"].get<double>());
+  else if (select_by == "within-spearman" && j.contains("within_steering_groups"))
+    loss = 1.0 - 0.5 * (j["within_steering_groups"]["stoi_spearman"].get<double>() +
+                        j["within_steering_groups"]["si_sdr_spearman"].get<double>());
   else
     loss = l1;
   j["loss"] = loss;
@@ -164,8 +167,8 @@ QualityTrainingResult train_quality(const QualityTrainingOptions& o, const Provi
   if (o.rank_weight < 0) throw std::invalid_argument("rank weight: must not be negative");
   if (o.rank_weight > 0 && (o.rank_groups < 1 || o.rank_members < 2))
     throw std::invalid_argument("ranking: at least 1 group of 2 windows per step");
-  if (o.select_by != "loss" && o.select_by != "steered-spearman")
-    throw std::invalid_argument("select-by: 'loss' or 'steered-spearman', not '" + o.select_by + "'");
+  if (o.select_by != "loss" && o.select_by != "steered-spearman" && o.select_by != "within-spearman")
+    throw std::invalid_argument("select-by: 'loss', 'steered-spearman' or 'within-spearman', not '" + o.select_by + "'");
   for (const auto& v : o.data.examples.scene.voices)
     if (v == "ru") throw std::invalid_argument("voices: ru is held out for evaluation; never train on it");
   torch::set_num_threads(o.threads);

@@ -31,7 +31,9 @@ struct QualityTrainingOptions {
   double rank_weight = 0.0;
   int rank_groups = 4, rank_members = 6;
   // The best checkpoint: "loss" (validation L1) or "steered-spearman" (1 − the mean of the
-  // Spearman of both metrics over the steered windows; what the DOA optimizer needs).
+  // Spearman of both metrics over the steered windows) or "within-spearman" (1 − the mean Spearman
+  // within one window's steerings: the sign of a difference between nearby steerings of the same
+  // speech, which is what the DOA optimizer follows).
   std::string select_by = "loss";
 };
 

@@ -49,7 +49,7 @@ QualityTrainingOptions smoke(const fs::path& out) {
   o.rank_weight = 0.5;
   o.rank_groups = 1;
   o.rank_members = 4;
-  o.select_by = "steered-spearman";
+  o.select_by = "within-spearman";
   return o;
 }
 
@@ -113,7 +113,11 @@ TEST(QualityTraining, SmokeTrainingWithTheRankingLossLabelsGroupsAndSavesTheBest
   for (const auto& g : groups) EXPECT_EQ(g.size(), 4u);
   EXPECT_TRUE(fs::exists(out / "best.safetensors"));
   ASSERT_TRUE(r.best_validation.contains("steered"));
-  EXPECT_TRUE(r.best_validation.contains("within_steering_groups"));
+  ASSERT_TRUE(r.best_validation.contains("within_steering_groups"));
+  // Selected by the within-window Spearman: its complement is the validation loss.
+  const auto& w = r.best_validation["within_steering_groups"];
+  EXPECT_NEAR(r.best_validation["loss"].get<double>(),
+              1.0 - 0.5 * (w["stoi_spearman"].get<double>() + w["si_sdr_spearman"].get<double>()), 1e-12);
 }
 
 TEST(QualityTraining, BadOptionsAreRefusedBeforeAnythingIsWritten) {
@@ -125,7 +129,7 @@ TEST(QualityTraining, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   const std::vector<Case> cases = {
       {[](QualityTrainingOptions& o) { o.rank_weight = -1; }, "rank weight: must not be negative"},
       {[](QualityTrainingOptions& o) { o.rank_members = 1; }, "ranking: at least 1 group of 2 windows per step"},
-      {[](QualityTrainingOptions& o) { o.select_by = "best"; }, "select-by: 'loss' or 'steered-spearman', not 'best'"},
+      {[](QualityTrainingOptions& o) { o.select_by = "best"; }, "select-by: 'loss', 'steered-spearman' or 'within-spearman', not 'best'"},
   };
   for (const auto& c : cases) {
     const auto out = fresh("bad");
