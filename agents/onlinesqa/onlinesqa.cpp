@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "masa/messages/messages.hpp"
+#include "masa/quality_estimation/window_checks.hpp"
 #include "masa/runtime/registry.hpp"
 #include "masa/voice_activity/voice_activity_detector.hpp"
 #include "quality_estimator.hpp"
@@ -94,6 +95,8 @@ class OnlineSqa : public rt::Agent {
     window_ = static_cast<int>(std::lround(window_s_ * kRate));
     hop_ = static_cast<int>(std::lround(hop_s_ * kRate));
     deadline_ = rt::seconds_to_samples(deadline_s_);
+    checks_ = {silence_db_, clip_level_, max_clipped_share_};
+    smoother_.configure(stoi_alpha_, sdr_alpha_);
     try {
       vad::VoiceActivityParams vp;
       vp.sample_rate = kRate;
@@ -161,8 +164,7 @@ class OnlineSqa : public rt::Agent {
     next_end_ = window_;
     frame_fill_ = 0;
     frames_done_ = 0;
-    have_q_ = false;
-    stoi_q_ = sdr_q_ = 0.0;
+    smoother_.reset();
     std::fill(vad_ring_.begin(), vad_ring_.end(), 0);
   }
 
@@ -200,31 +202,14 @@ class OnlineSqa : public rt::Agent {
   }
 
   void window_complete(int64_t window_end_clock) {
-    // The window in time order starts at ring index received_ % window_.
+    // The window in time order starts at ring index received_ % window_ (the level checks need
+    // no order).
     const size_t start = static_cast<size_t>(received_ % window_);
-    double sum_sq = 0.0;
-    int64_t clipped = 0;
-    bool finite = true;
-    for (float v : audio_) {
-      if (!std::isfinite(v)) {
-        finite = false;
-        break;
-      }
-      sum_sq += static_cast<double>(v) * v;
-      if (std::abs(v) >= clip_level_) ++clipped;
-    }
-    if (!finite) {
-      non_finite_->add();
-      return;
-    }
-    const double rms = std::sqrt(sum_sq / window_);
-    if (!(rms > 0.0) || 20.0 * std::log10(rms) < silence_db_) {
-      silent_->add();
-      return;
-    }
-    if (static_cast<double>(clipped) > max_clipped_share_ * window_) {
-      clipped_->add();
-      return;
+    switch (quality::check_window_levels(audio_, checks_)) {
+      case quality::WindowVerdict::NonFinite: non_finite_->add(); return;
+      case quality::WindowVerdict::Silent: silent_->add(); return;
+      case quality::WindowVerdict::Clipped: clipped_->add(); return;
+      case quality::WindowVerdict::Assess: break;
     }
     const float share = speech_share();
     if (share < min_speech_share_) {
@@ -263,21 +248,15 @@ class OnlineSqa : public rt::Agent {
       return;
     }
     const double stoi = job.result.stoi, sdr = job.result.si_sdr_db;
-    if (!have_q_) {
-      stoi_q_ = stoi;
-      sdr_q_ = sdr;
-      have_q_ = true;
-    } else {
-      stoi_q_ = stoi_alpha_ * stoi + (1.0 - stoi_alpha_) * stoi_q_;
-      sdr_q_ = sdr_alpha_ * sdr + (1.0 - sdr_alpha_) * sdr_q_;
-    }
-    stoi_pub_->publish(msg::Float32{static_cast<float>(stoi_q_)});
-    sdr_pub_->publish(msg::Float32{static_cast<float>(sdr_q_)});
+    smoother_.update(stoi, sdr);
+    const double stoi_q = smoother_.stoi(), sdr_q = smoother_.sdr();
+    stoi_pub_->publish(msg::Float32{static_cast<float>(stoi_q)});
+    sdr_pub_->publish(msg::Float32{static_cast<float>(sdr_q)});
     msg::Quality q;
     q.stoi = static_cast<float>(stoi);
-    q.stoi_smoothed = static_cast<float>(stoi_q_);
+    q.stoi_smoothed = static_cast<float>(stoi_q);
     q.si_sdr = static_cast<float>(sdr);
-    q.si_sdr_smoothed = static_cast<float>(sdr_q_);
+    q.si_sdr_smoothed = static_cast<float>(sdr_q);
     q.speech_share = job.speech_share;
     q.window_seconds = static_cast<float>(window_) / kRate;
     q.response_time = static_cast<float>(static_cast<double>(publish_clock - job.completed_at) / msg::kSampleClockRate);
@@ -316,8 +295,8 @@ class OnlineSqa : public rt::Agent {
   std::vector<uint8_t> vad_ring_;
   int64_t received_ = 0, next_end_ = 0, frames_done_ = 0;
   int frame_fill_ = 0;
-  bool have_q_ = false;
-  double stoi_q_ = 0.0, sdr_q_ = 0.0;
+  quality::WindowCheckParams checks_;
+  quality::QualitySmoother smoother_;
 };
 
 }  // namespace masa::agents

@@ -223,7 +223,7 @@ std::function<int()> add_demo(CLI::App& app) {
       // The same run's beam (its mono /jackaudio, before the enhancer), scored the same way: what
       // the enhancer adds or takes away.
       if (fs::exists(run_dir / "topics" / "jackaudio.wav")) {
-        auto beam = masa::cli::score_run(scene, run_dir, window, !o->no_pesq, "jackaudio");
+        auto beam = masa::cli::score_run(scene, run_dir, window, {.with_pesq = !o->no_pesq, .stream = "jackaudio"});
         beam.set = name + " (beam only)";
         beam_rows.push_back(std::move(beam));
       }

@@ -48,6 +48,7 @@ std::function<int()> add_eval(CLI::App& app) {
     std::string preset, sets = "Linear,FrequencySelection,DOACorrection", window = "last:30";
     std::vector<std::string> overrides;
     bool json = false, no_pesq = false, overwrite = false;
+    double segment_s = masa::cli::kDefaultScoringSegmentS;
   };
   auto o = std::make_shared<Options>();
   auto* scene_opt = app.add_option("--scene", o->scene, "scene directory (docs/scene_format.md), e.g. from `masa sim`");
@@ -62,6 +63,11 @@ std::function<int()> add_eval(CLI::App& app) {
   app.add_flag("--overwrite", o->overwrite, "replace an existing --out directory");
   app.add_flag("--json", o->json, "print the table as JSON instead of Markdown");
   app.add_flag("--no-pesq", o->no_pesq, "skip PESQ (in-house P.862.2; it is the slowest metric)");
+  app.add_option("--segment", o->segment_s,
+                 "score windows longer than this many seconds in equal segments and report their length-weighted means "
+                 "(memory stays flat on long recordings; 0: always in one piece)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.footer(
       "Each set runs on SCENE/mixture.wav with the offline executor. Its /jackaudio_filtered stream is compared with the "
       "target's 16 kHz reverberant image at mic0, shifted by the content delay measured by cross-correlation within the "
@@ -92,6 +98,7 @@ std::function<int()> add_eval(CLI::App& app) {
       masa::cli::SetRunOptions run;
       run.overrides = overrides[i];
       run.with_pesq = !o->no_pesq;
+      run.segment_s = o->segment_s;
       rows.push_back(masa::cli::run_and_score_set(scene, sets[i], work / "runs" / fs::path(sets[i]).stem(), window, run));
       for (const auto& n : rows.back().notices) std::fprintf(stderr, "notice: %s\n", n.c_str());
     }

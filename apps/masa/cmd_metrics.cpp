@@ -4,83 +4,100 @@
 
 #include "command_registry.hpp"
 #include "masa/audio_io/wav_file.hpp"
-#include "masa/dsp/resampler.hpp"
 #include "masa/metrics/stoi.hpp"
 #include "masa/runtime/agent.hpp"
 #include "metric_report.hpp"
+#include "segmented_scoring.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using masa::rt::ConfigError;
 
-// A mono, finite, non-silent file, or ConfigError naming it.
-masa::audio_io::AudioData load_mono(const fs::path& path, const char* role) {
-  masa::audio_io::AudioData a = masa::audio_io::read_audio(path);
-  if (a.channels != 1)
-    throw ConfigError(path.string() + ": has " + std::to_string(a.channels) + " channels; masa metrics compares mono files (extract the " +
+// The header of a mono file, or ConfigError naming it.
+masa::audio_io::AudioInfo mono_info(const fs::path& path, const char* role) {
+  const auto info = masa::audio_io::read_audio_info(path);
+  if (info.channels != 1)
+    throw ConfigError(path.string() + ": has " + std::to_string(info.channels) + " channels; masa metrics compares mono files (extract the " +
                       role + " channel first)");
-  if (const int64_t bad = masa::audio_io::first_non_finite(a.samples); bad >= 0)
-    throw ConfigError(path.string() + ": sample " + std::to_string(bad) + " is " + (std::isnan(a.samples[static_cast<size_t>(bad)]) ? "NaN" : "infinite") +
-                      "; the " + role + " signal must be finite");
+  return info;
+}
+
+// Reads the whole signal once in blocks (checking every sample as it goes); returns its length
+// at `rate`. ConfigError when every sample is zero.
+int64_t checked_length(const fs::path& path, int rate, const std::string& role) {
+  masa::cli::MonoSignalReader in(path, rate, role);
+  std::vector<float> block(8192);
+  int64_t n = 0;
   bool silent = true;
-  for (float v : a.samples) silent = silent && v == 0.0f;
-  if (silent) throw ConfigError(path.string() + ": the " + std::string(role) + " signal is silent (every sample is zero)");
-  return a;
+  for (size_t got; (got = in.read(block)) > 0; n += static_cast<int64_t>(got))
+    for (size_t i = 0; i < got; ++i) silent = silent && block[i] == 0.0f;
+  if (silent) throw ConfigError(path.string() + ": the " + role + " is silent (every sample is zero)");
+  return n;
 }
 
 std::function<int()> add_metrics(CLI::App& app) {
   struct Options {
     fs::path ref, deg;
     bool json = false, no_pesq = false;
+    double segment_s = masa::cli::kDefaultScoringSegmentS;
   };
   auto o = std::make_shared<Options>();
   app.add_option("-r,--ref", o->ref, "clean reference WAV (mono)")->required();
   app.add_option("-d,--deg", o->deg, "degraded / processed WAV (mono)")->required();
   app.add_flag("--json", o->json, "print the metrics as JSON");
   app.add_flag("--no-pesq", o->no_pesq, "skip PESQ");
+  app.add_option("--segment", o->segment_s,
+                 "score files longer than this many seconds in equal segments and report their length-weighted means "
+                 "(memory stays flat on long files; 0: always in one piece)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.footer(
       "STOI and ESTOI as pystoi 0.4 computes them, BSS-eval v3 SDR (512-tap filter, as mir_eval), SI-SDR (zero-mean), and "
       "PESQ (ITU-T P.862.2 wideband MOS-LQO at 16 kHz, P.862.1 narrowband at 8 kHz; the narrowband scores in the JSON "
       "too; MASA_PESQ=off skips it; MASA_PESQ_CROSS_CHECK=auto|python|command adds an external backend's value beside "
       "it). A degraded file at another rate is resampled to the reference's rate; "
-      "files of different lengths are trimmed to the shorter, with a notice on stderr.");
+      "files of different lengths are trimmed to the shorter, with a notice on stderr. Both files are read in blocks; "
+      "longer than --segment they are scored in equal segments (the segments in the JSON).");
   return [o] {
-    const auto ref = load_mono(o->ref, "reference");
-    auto deg = load_mono(o->deg, "degraded");
+    const auto ref = mono_info(o->ref, "reference");
+    const auto deg = mono_info(o->deg, "degraded");
+    const int rate = ref.sample_rate;
     std::vector<std::string> notices;
-    std::vector<float> r = ref.samples, d = deg.samples;
-    if (deg.sample_rate != ref.sample_rate) {
+    // Checked first in one streaming pass each (finite, not silent, their lengths), then scored
+    // block by block in segments: memory does not grow with the files.
+    const int64_t nr = checked_length(o->ref, rate, "reference signal");
+    const int64_t nd = checked_length(o->deg, rate, "degraded signal");
+    if (deg.sample_rate != rate)
       notices.push_back(o->deg.string() + ": sample rate " + std::to_string(deg.sample_rate) + " Hz differs from the reference's " +
-                        std::to_string(ref.sample_rate) + " Hz; resampled to " + std::to_string(ref.sample_rate) + " Hz");
-      d = masa::dsp::resample(d, deg.sample_rate, ref.sample_rate);
-    }
-    if (r.size() != d.size()) {
-      const size_t n = std::min(r.size(), d.size());
-      notices.push_back("lengths differ (reference " + std::to_string(r.size()) + " samples, degraded " + std::to_string(d.size()) +
-                        " samples at " + std::to_string(ref.sample_rate) + " Hz); both trimmed to the first " + std::to_string(n));
-      r.resize(n);
-      d.resize(n);
-    }
-    for (const auto& n : notices) std::fprintf(stderr, "notice: %s\n", n.c_str());
-    masa::cli::MetricValues v;
+                        std::to_string(rate) + " Hz; resampled to " + std::to_string(rate) + " Hz");
+    const int64_t n = std::min(nr, nd);
+    if (nr != nd)
+      notices.push_back("lengths differ (reference " + std::to_string(nr) + " samples, degraded " + std::to_string(nd) +
+                        " samples at " + std::to_string(rate) + " Hz); both trimmed to the first " + std::to_string(n));
+    masa::cli::SegmentedMetrics scored;
     try {
-      v = masa::cli::compute_metrics(r, d, ref.sample_rate, !o->no_pesq);
+      masa::cli::MonoSignalReader r(o->ref, rate, "reference signal"), d(o->deg, rate, "degraded signal");
+      scored = masa::cli::score_in_segments(r, d, n, rate, !o->no_pesq, o->segment_s);
     } catch (const masa::metrics::MetricError& e) {
       throw ConfigError(o->ref.string() + " / " + o->deg.string() + ": " + e.what());
     }
+    notices.insert(notices.end(), scored.notices.begin(), scored.notices.end());
+    for (const auto& m : notices) std::fprintf(stderr, "notice: %s\n", m.c_str());
+    const masa::cli::MetricValues& v = scored.overall;
     if (o->json) {
       nlohmann::json j = masa::cli::metrics_json(v);
       j["ref"] = o->ref.string();
       j["deg"] = o->deg.string();
-      j["sample_rate"] = ref.sample_rate;
-      j["samples"] = r.size();
+      j["sample_rate"] = rate;
+      j["samples"] = n;
+      if (scored.segments.size() > 1) j["segments"] = masa::cli::segments_json(scored.segments);
       j["notices"] = notices;
       std::cout << j.dump(2) << "\n";
     } else {
       using masa::cli::format_value;
-      std::printf("reference  %s\ndegraded   %s\n%zu samples at %d Hz (%.3f s)\n", o->ref.string().c_str(), o->deg.string().c_str(),
-                  r.size(), ref.sample_rate, static_cast<double>(r.size()) / ref.sample_rate);
+      std::printf("reference  %s\ndegraded   %s\n%lld samples at %d Hz (%.3f s)\n", o->ref.string().c_str(), o->deg.string().c_str(),
+                  static_cast<long long>(n), rate, static_cast<double>(n) / rate);
       std::printf("STOI       %s%s\n", format_value(v.stoi, 4).c_str(), v.stoi_too_short ? "  (too short: pystoi's placeholder)" : "");
       std::printf("ESTOI      %s\n", format_value(v.estoi, 4).c_str());
       std::printf("SDR        %s dB\n", format_value(v.sdr_db, 2).c_str());

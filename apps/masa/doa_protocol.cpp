@@ -16,6 +16,7 @@
 #include "masa/runtime/offline_executor.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "offline_run.hpp"
+#include "segmented_scoring.hpp"
 
 namespace masa::cli {
 
@@ -41,11 +42,20 @@ double target_reference_power(const Scene& scene) {
   if (active.empty()) active.emplace_back(0.0, scene.duration_s);
   double sum = 0;
   size_t n = 0;
+  std::vector<float> block(4096);
   for (const auto& [t0, t1] : active) {
-    const size_t a = static_cast<size_t>(std::max(0.0, t0) * 16000.0);
-    const size_t b = std::min(scene.target_image_16k.size(), static_cast<size_t>(std::max(0.0, t1) * 16000.0));
-    for (size_t i = a; i < b; ++i) sum += static_cast<double>(scene.target_image_16k[i]) * scene.target_image_16k[i];
-    n += b > a ? b - a : 0;
+    const auto a = static_cast<int64_t>(std::max(0.0, t0) * 16000.0);
+    const auto b = std::min(scene.target_image_frames, static_cast<int64_t>(std::max(0.0, t1) * 16000.0));
+    if (b <= a) continue;
+    MonoSignalReader image(scene.target_image, 16000, "target image");
+    image.skip(a);
+    for (int64_t left = b - a; left > 0;) {
+      const size_t got = image.read({block.data(), static_cast<size_t>(std::min<int64_t>(left, 4096))});
+      if (got == 0) break;
+      for (size_t i = 0; i < got; ++i) sum += static_cast<double>(block[i]) * block[i];
+      n += got;
+      left -= static_cast<int64_t>(got);
+    }
   }
   return n > 0 ? sum / static_cast<double>(n) : 0.0;
 }

@@ -10,11 +10,11 @@
 #include <sstream>
 
 #include "masa/audio_io/wav_file.hpp"
-#include "masa/metrics/alignment.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "offline_run.hpp"
+#include "segmented_scoring.hpp"
 
 namespace masa::cli {
 
@@ -89,12 +89,12 @@ Scene load_scene(const fs::path& dir) {
   const fs::path mixture = dir / "mixture.wav";
   const auto info = audio_io::read_audio_info(mixture);
   s.duration_s = static_cast<double>(info.frames) / info.sample_rate;
-  const fs::path image = dir / "refs" / (s.target_id + ".image.16k.wav");
-  const auto img = audio_io::read_audio(image);
+  s.target_image = dir / "refs" / (s.target_id + ".image.16k.wav");
+  const auto img = audio_io::read_audio_info(s.target_image);
   if (img.channels != 1 || img.sample_rate != kRate16)
-    throw ConfigError(image.string() + ": expected mono 16 kHz, got " + std::to_string(img.channels) + " channel(s) at " +
+    throw ConfigError(s.target_image.string() + ": expected mono 16 kHz, got " + std::to_string(img.channels) + " channel(s) at " +
                       std::to_string(img.sample_rate) + " Hz");
-  s.target_image_16k = img.samples;
+  s.target_image_frames = img.frames;
   return s;
 }
 
@@ -165,8 +165,7 @@ std::vector<metrics::TimedAngle> read_theta(const fs::path& p) {
 
 }  // namespace
 
-SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow& window, bool with_pesq,
-                   const std::string& stream) {
+SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow& window, const ScoreOptions& options) {
   SetScore r;
   r.run_dir = run_dir;
   const nlohmann::json manifest = read_json(run_dir / "manifest.json");
@@ -193,22 +192,22 @@ SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow
     r.notices.push_back(r.set + ": no /theta messages (" + theta.string() + "); DOA error unavailable");
   }
 
-  // Speech metrics on the aligned pair.
-  const fs::path enhanced_path = run_dir / "topics" / (stream + ".wav");
+  // Speech metrics on the aligned pair, read and scored in segments (recordings of any length).
+  const fs::path enhanced_path = run_dir / "topics" / (options.stream + ".wav");
   if (!fs::exists(enhanced_path))
-    throw ConfigError(enhanced_path.string() + ": missing; set " + r.set + " must publish /" + stream + " (16 kHz speech)");
-  const auto enh = audio_io::read_audio(enhanced_path);
+    throw ConfigError(enhanced_path.string() + ": missing; set " + r.set + " must publish /" + options.stream + " (16 kHz speech)");
+  const auto enh = audio_io::read_audio_info(enhanced_path);
   if (enh.channels != 1 || enh.sample_rate != kRate16)
     throw ConfigError(enhanced_path.string() + ": expected mono 16 kHz");
-  const auto& ref = scene.target_image_16k;
   // The declared latency is when samples are published, not where their content lands in the
   // recorded stream (demucs keeps sample positions, the beamformer's window shifts them by one
   // hop): the content delay is measured within [0, declared latency + one block].
-  const int64_t d = metrics::estimate_delay(ref, enh.samples, r.latency_16k + kRate16 / 16);
+  const int64_t d =
+      estimate_file_delay(scene.target_image, enhanced_path, kRate16, r.latency_16k + kRate16 / 16, options.segment_s);
   r.content_delay_16k = d;
   int64_t a = std::llround(t0 * kRate16), b = std::llround(t1 * kRate16);
-  b = std::min<int64_t>(b, static_cast<int64_t>(ref.size()));
-  const int64_t avail = static_cast<int64_t>(enh.samples.size()) - d;
+  b = std::min<int64_t>(b, scene.target_image_frames);
+  const int64_t avail = enh.frames - d;
   if (b > avail) {
     r.notices.push_back(r.set + ": the enhanced stream ends " + format_value(static_cast<double>(b - avail) / kRate16, 3) +
                         " s before the window (content delay " + std::to_string(d) + " samples at 16 kHz); window cut short");
@@ -218,27 +217,15 @@ SetScore score_run(const Scene& scene, const fs::path& run_dir, const EvalWindow
     throw ConfigError(enhanced_path.string() + ": less than 0.25 s of enhanced audio in the window " + window.text);
   r.t0 = static_cast<double>(a) / kRate16;
   r.t1 = static_cast<double>(b) / kRate16;
-  const std::vector<float> rs(ref.begin() + a, ref.begin() + b);
-  const std::vector<float> ys(enh.samples.begin() + (a + d), enh.samples.begin() + (b + d));
-  bool silent = true;
-  for (float v : rs) silent = silent && v == 0.0f;
-  if (silent) throw ConfigError(scene.dir.string() + ": the target image is silent in the window " + window.text);
-  bool deg_silent = true;
-  for (float v : ys) deg_silent = deg_silent && v == 0.0f;
-  if (deg_silent) {
-    // SDR is undefined for a silent estimate (mir_eval refuses it too): report the others.
-    r.notices.push_back(r.set + ": the enhanced output is silent in the window; SDR and SI-SDR reported as -inf");
-    r.speech.sample_rate = kRate16;
-    r.speech.samples = rs.size();
-    const auto s = metrics::stoi_detail(rs, ys, kRate16, false);
-    r.speech.stoi = s.value;
-    r.speech.stoi_too_short = s.too_short;
-    r.speech.estoi = metrics::stoi_detail(rs, ys, kRate16, true).value;
-    r.speech.sdr_db = r.speech.si_sdr_db = -std::numeric_limits<double>::infinity();
-    r.speech.pesq.reason = "the enhanced output is silent";
-  } else {
-    r.speech = compute_metrics(rs, ys, kRate16, with_pesq);
-  }
+  MonoSignalReader ref(scene.target_image, kRate16, "target image"), ys(enhanced_path, kRate16, "enhanced output");
+  ref.skip(a);
+  ys.skip(a + d);
+  auto scored = score_in_segments(ref, ys, b - a, kRate16, options.with_pesq, options.segment_s, r.t0);
+  if (scored.overall.samples == 0)
+    throw ConfigError(scene.dir.string() + ": the target image is silent in the window " + window.text);
+  for (const auto& n : scored.notices) r.notices.push_back(r.set + ": " + n);
+  r.speech = std::move(scored.overall);
+  if (scored.segments.size() > 1) r.segments = std::move(scored.segments);
   return r;
 }
 
@@ -278,7 +265,7 @@ SetScore run_and_score_set(const Scene& scene, const std::string& set, const fs:
   req.progress = options.progress;
   req.data_dir = options.data_dir;
   const nlohmann::json manifest = run_offline(req);
-  SetScore score = score_run(scene, run_dir, window, options.with_pesq);
+  SetScore score = score_run(scene, run_dir, window, {.with_pesq = options.with_pesq, .segment_s = options.segment_s});
   score.run_wall_s = manifest.value("wall_seconds", 0.0);
   return score;
 }
@@ -323,6 +310,7 @@ nlohmann::json eval_json(const std::vector<SetScore>& rows, const Scene& scene, 
     } else {
       s["doa"] = nullptr;
     }
+    if (!r.segments.empty()) s["segments"] = segments_json(r.segments);
     s["notices"] = r.notices;
     j["sets"].push_back(s);
   }

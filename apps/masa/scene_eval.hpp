@@ -24,6 +24,7 @@
 
 #include "masa/metrics/doa_error.hpp"
 #include "metric_report.hpp"
+#include "segmented_scoring.hpp"
 
 namespace masa::cli {
 
@@ -41,10 +42,11 @@ struct Scene {
   double duration_s = 0;  // mixture length
   std::string target_id;
   std::vector<metrics::TimedAngle> target_azimuth;
-  std::vector<float> target_image_16k;
+  std::filesystem::path target_image;  // refs/<target>.image.16k.wav (mono, 16 kHz: checked)
+  int64_t target_image_frames = 0;
 };
-// Reads truth.json, the mixture's header and the target's 16 kHz image. Throws ConfigError
-// naming the file and field.
+// Reads truth.json and the headers of the mixture and of the target's 16 kHz image (samples are
+// read when scored, in segments). Throws ConfigError naming the file and field.
 Scene load_scene(const std::filesystem::path& dir);
 
 // D48 of the doc comment above, from the manifest (and the set file for audio edges).
@@ -58,14 +60,19 @@ struct SetScore {
   int64_t content_delay_16k = 0;              // measured shift of the enhanced content (scoring uses it)
   double t0 = 0, t1 = 0;  // the window used for the speech metrics (may end early)
   std::optional<metrics::DoaErrorResult> doa;  // empty when the run published no /theta
-  MetricValues speech;
+  MetricValues speech;  // over the whole window (the segments' weighted means when scored in several)
+  std::vector<ScoringSegment> segments;  // only when the window was scored in more than one
   std::vector<std::string> notices;
 };
 
-// Scores one finished run directory against the scene: the audio topic `stream` (default the
-// enhanced speech; "jackaudio" scores the same run's beam, before the enhancer).
-SetScore score_run(const Scene& scene, const std::filesystem::path& run_dir, const EvalWindow& window, bool with_pesq,
-                   const std::string& stream = "jackaudio_filtered");
+struct ScoreOptions {
+  bool with_pesq = true;
+  double segment_s = kDefaultScoringSegmentS;  // longest piece scored at once (0: the whole window)
+  // The audio topic scored: the enhanced speech, or "jackaudio" for the same run's beam.
+  std::string stream = "jackaudio_filtered";
+};
+// Scores one finished run directory against the scene.
+SetScore score_run(const Scene& scene, const std::filesystem::path& run_dir, const EvalWindow& window, const ScoreOptions& options = {});
 
 // `--set AGENT.PARAM=VALUE` across several sets: an override applies to every set that has an
 // agent of that name, so one option can aim a model file at the sets that load it. Returns the
@@ -80,6 +87,7 @@ struct SetRunOptions {
   std::filesystem::path data_dir;      // empty = default
   bool progress = true;
   bool with_pesq = true;
+  double segment_s = kDefaultScoringSegmentS;
 };
 // Runs `set` on SCENE/mixture.wav with the offline executor into run_dir (replaced; written
 // whole or not at all) and scores it: one row of the table.

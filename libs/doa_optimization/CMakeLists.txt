@@ -4,4 +4,5 @@ masa_library(doa_optimization
     src/estimate_intake.cpp
     src/doa_optimizer.cpp
     src/doa_corrector.cpp
+    src/brute_search.cpp
   DEPS masa::core)

@@ -3,7 +3,7 @@ enable_language(C)
 # through idlc; the C++ messages are mapped to them here and nowhere else (docs/design.md §3.2 rule 4).
 find_package(CycloneDDS REQUIRED)
 set(MASA_IDL_DIR "${PROJECT_SOURCE_DIR}/interfaces/idl")
-set(MASA_IDL_FILES Time Header Float32 DOA Frequencies JackAudio Tracks Levels SoundClass Quality ProcessStats)
+set(MASA_IDL_FILES Time Header Float32 DOA Frequencies JackAudio Tracks Levels SoundClass Quality ProcessStats BruteRequest BruteQualities)
 list(TRANSFORM MASA_IDL_FILES PREPEND "${MASA_IDL_DIR}/")
 list(TRANSFORM MASA_IDL_FILES APPEND ".idl")
 # Pinned to final: appendable would make Cyclone speak XCDR2 only (Fast DDS 2.9 cannot).

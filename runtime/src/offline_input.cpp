@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "masa/runtime/time.hpp"
 
@@ -15,19 +16,25 @@ constexpr int64_t kReadFrames = kBlockFrames;  // source frames per file read
 constexpr float kMaxAbs = 1000.0f;  // +60 dB over full scale
 }  // namespace
 
-OfflineInput::OfflineInput(const std::filesystem::path& path, const NoticeFn& notice) : path_(path), reader_(path) {
+OfflineInput::OfflineInput(const std::filesystem::path& path, const NoticeFn& notice) : OfflineInput(path, Options{}, notice) {}
+
+OfflineInput::OfflineInput(const std::filesystem::path& path, const Options& options, const NoticeFn& notice)
+    : path_(path), options_(options), reader_(path) {
+  if (options_.output_rate <= 0) throw std::invalid_argument("OfflineInput: the output rate must be positive");
   const auto& info = reader_.info();
   const size_t ch = static_cast<size_t>(info.channels);
   raw_.resize(static_cast<size_t>(kReadFrames) * ch);
   converted_.resize(raw_.size());
-  convert_ = info.sample_rate != kSampleRate;
+  const int out_rate = options_.output_rate;
+  convert_ = info.sample_rate != out_rate;
   total_ = info.frames;
   if (convert_) {
-    if (notice) notice(path.string() + ": sample rate " + std::to_string(info.sample_rate) + " Hz, resampling to 48000 Hz");
-    total_ = std::llround(static_cast<double>(info.frames) * kSampleRate / info.sample_rate);
+    if (notice)
+      notice(path.string() + ": sample rate " + std::to_string(info.sample_rate) + " Hz, resampling to " + std::to_string(out_rate) + " Hz");
+    total_ = std::llround(static_cast<double>(info.frames) * out_rate / info.sample_rate);
     dsp::ResamplerParams p;
     p.input_rate = info.sample_rate;
-    p.output_rate = kSampleRate;
+    p.output_rate = out_rate;
     p.channels = info.channels;
     p.max_input_frames = static_cast<size_t>(kReadFrames);
     resampler_.configure(p);
@@ -48,11 +55,11 @@ void OfflineInput::check(const float* x, int64_t frames) const {
       std::snprintf(t, sizeof t, "%.6f", static_cast<double>(frame) / reader_.info().sample_rate);
       throw audio_io::AudioFileError(path_.string() + ": sample " + std::to_string(frame) + " (t = " + t + " s) of channel " +
                                      std::to_string(channel) + " is " + (std::isnan(v) ? "NaN" : "infinite") +
-                                     "; the input must be finite");
+                                     "; the " + options_.role + " must be finite");
     }
     throw audio_io::AudioFileError(path_.string() + ": sample " + std::to_string(frame) + " of channel " +
-                                   std::to_string(channel) + " is " + std::to_string(v) +
-                                   "; input samples must lie within ±1000 (full scale is ±1)");
+                                   std::to_string(channel) + " is " + std::to_string(v) + "; " + options_.role +
+                                   " samples must lie within ±1000 (full scale is ±1)");
   }
 }
 

@@ -26,5 +26,7 @@ template const TopicType& topic_type_of<msg::Levels>();
 template const TopicType& topic_type_of<msg::SoundClass>();
 template const TopicType& topic_type_of<msg::Quality>();
 template const TopicType& topic_type_of<msg::ProcessStats>();
+template const TopicType& topic_type_of<msg::BruteRequest>();
+template const TopicType& topic_type_of<msg::BruteQualities>();
 
 }  // namespace masa::rt

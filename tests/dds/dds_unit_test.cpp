@@ -50,7 +50,8 @@ TEST(RosNames, DomainIdFromTheEnvironment) {
 TEST(TypeSupport, EveryMessageTypeIsMappedUnderItsRosName) {
   for (const char* t : {msg::Float32::kRosType, msg::DOA::kRosType, msg::Frequencies::kRosType, msg::JackAudio::kRosType,
                         msg::Tracks::kRosType, msg::Levels::kRosType, msg::SoundClass::kRosType,
-                        msg::Quality::kRosType, msg::ProcessStats::kRosType}) {
+                        msg::Quality::kRosType, msg::ProcessStats::kRosType, msg::BruteRequest::kRosType,
+                        msg::BruteQualities::kRosType}) {
     const auto* ts = dds::find_type_support(t);
     ASSERT_NE(ts, nullptr) << t;
     EXPECT_EQ(std::string(ts->descriptor->m_typename), dds::dds_type_name(t));
@@ -119,6 +120,24 @@ TEST(TypeSupport, RoundTripsKeepEveryField) {
   round_trip(q, &why);
   ASSERT_NE(why, nullptr);
   EXPECT_STREQ(why, "a float is NaN or infinite");
+
+  msg::BruteRequest br{12.5f, 15.0f, 5, 42, {}};
+  br.header.stamp = {9, 250};
+  why = nullptr;
+  EXPECT_EQ(round_trip(br, &why), br);
+  EXPECT_EQ(why, nullptr);
+  msg::BruteQualities bq;
+  bq.id = 42;
+  bq.thetas = {-2.5f, 12.5f, 27.5f};
+  bq.stoi = {0.61f, 0.72f, 0.58f};
+  bq.si_sdr = {3.5f, 6.25f, 2.0f};
+  bq.header.stamp = {9, 500};
+  EXPECT_EQ(round_trip(bq, &why), bq);
+  EXPECT_EQ(why, nullptr);
+  bq.stoi.push_back(0.5f);  // one more quality than candidates
+  round_trip(bq, &why);
+  ASSERT_NE(why, nullptr);
+  EXPECT_STREQ(why, "thetas, stoi and si_sdr differ in length");
 
   msg::ProcessStats ps;
   ps.process.assign({"masa-soundloc", 13});

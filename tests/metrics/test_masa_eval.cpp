@@ -135,6 +135,31 @@ TEST_F(EvalCli, TrivialSetOnAShortScene) {
   EXPECT_TRUE(fs::exists(dir / "out" / "table.json"));
 }
 
+TEST_F(EvalCli, ALongWindowIsScoredInSegmentsOfTheAlignedPair) {
+  const auto r = run_masa({"eval", "--scene", scene.string(), "--sets", set("EchoAligned"), "--window", "0:2.7", "--segment", "1",
+                           "--json"});
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  const auto a = nlohmann::json::parse(r.out)["sets"][0];
+  // The content delay from the first segment alone is the same.
+  EXPECT_EQ(a["content_delay_samples_16k"].get<int>(), 160);
+  ASSERT_TRUE(a.contains("segments")) << a.dump();
+  ASSERT_EQ(a["segments"].size(), 3u);
+  double stoi = 0;
+  size_t at = 0;
+  const size_t n = 43200;
+  for (size_t i = 0; i < 3; ++i) {
+    const size_t len = n / 3;
+    std::vector<float> ref(target16.begin() + at, target16.begin() + at + len), deg;
+    for (size_t m = at; m < at + len; ++m) deg.push_back(mic0[3 * m]);
+    EXPECT_NEAR(a["segments"][i]["stoi"].get<double>(), masa::metrics::stoi(ref, deg, 16000), 1e-9) << i;
+    EXPECT_NEAR(a["segments"][i]["si_sdr_db"].get<double>(), masa::metrics::si_sdr(ref, deg), 1e-6) << i;
+    stoi += a["segments"][i]["stoi"].get<double>() / 3;
+    at += len;
+  }
+  EXPECT_NEAR(a["stoi"].get<double>(), stoi, 1e-12);
+  EXPECT_NE(r.err.find("notice: EchoAligned: scored in 3 segments of 0.900 s"), std::string::npos) << r.err;
+}
+
 TEST_F(EvalCli, MarkdownTableAndWholeScanWindow) {
   const auto r = run_masa({"eval", "--scene", scene.string(), "--sets", set("EchoAligned"), "--window", "all"});
   ASSERT_EQ(r.rc, 0) << r.out << r.err;

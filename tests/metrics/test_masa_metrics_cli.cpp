@@ -126,8 +126,10 @@ TEST_F(MetricsCli, NonFiniteAndSilentInputsAreNamed) {
   masa::audio_io::write_wav_mono(dir / "nan.wav", 16000, bad);
   const auto r = run_masa({"metrics", "--ref", p("ref.wav"), "--deg", p("nan.wav")});
   EXPECT_EQ(r.rc, 1);
-  EXPECT_NE((r.out + r.err).find(p("nan.wav") + ": sample 123 is NaN; the degraded signal must be finite"), std::string::npos)
-      << r.out << r.err;
+  // Found while the file is read in blocks, with the sample's index and time.
+  EXPECT_NE((r.out + r.err).find(p("nan.wav") + ": sample 123 (t = 0.00768"), std::string::npos) << r.out << r.err;
+  EXPECT_NE((r.out + r.err).find("of channel 0 is NaN; the degraded signal must be finite"), std::string::npos) << r.out << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
   masa::audio_io::write_wav_mono(dir / "zero.wav", 16000, std::vector<float>(32000, 0.0f));
   const auto z = run_masa({"metrics", "--ref", p("zero.wav"), "--deg", p("deg.wav")});
   EXPECT_EQ(z.rc, 1);
@@ -193,4 +195,42 @@ TEST_F(MetricsCli, PesqCrossCheckComesFromAnExternalCommandWhenAskedFor) {
   EXPECT_FALSE(jn["pesq_cross_check"]["available"].get<bool>());
   EXPECT_EQ(jn["pesq_cross_check"]["reason"], "no `pesq` command on PATH");
   EXPECT_FALSE(jn["pesq_cross_check"].contains("mos_lqo"));
+}
+
+TEST_F(MetricsCli, LongFilesAreScoredInSegmentsReadInBlocks) {
+  // --segment 0.75 on 2 s: three equal segments, each scored as if it were its own pair, and the
+  // reported values their length-weighted means.
+  const auto r = run_masa({"metrics", "--ref", p("ref.wav"), "--deg", p("deg.wav"), "--json", "--segment", "0.75"});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("segments")) << j.dump();
+  ASSERT_EQ(j["segments"].size(), 3u);
+  EXPECT_EQ(j["samples"].get<int>(), 32000);
+  double stoi = 0, sdr = 0;
+  size_t at = 0;
+  for (size_t i = 0; i < 3; ++i) {
+    const size_t len = 32000 / 3 + (i < 32000 % 3 ? 1 : 0);
+    const std::vector<float> a(clean.begin() + at, clean.begin() + at + len), b(noisy.begin() + at, noisy.begin() + at + len);
+    const auto& s = j["segments"][i];
+    EXPECT_DOUBLE_EQ(s["t_s"][0].get<double>(), static_cast<double>(at) / 16000);
+    EXPECT_NEAR(s["stoi"].get<double>(), masa::metrics::stoi(a, b, 16000), 1e-12);
+    EXPECT_NEAR(s["sdr_db"].get<double>(), masa::metrics::bss_eval_sdr(a, b).sdr_db, 1e-9);
+    stoi += static_cast<double>(len) * s["stoi"].get<double>();
+    sdr += static_cast<double>(len) * s["sdr_db"].get<double>();
+    at += len;
+  }
+  EXPECT_NEAR(j["stoi"].get<double>(), stoi / 32000, 1e-12);
+  EXPECT_NEAR(j["sdr_db"].get<double>(), sdr / 32000, 1e-9);
+  EXPECT_NE(r.err.find("notice: scored in 3 segments of 0.667 s; the values are their length-weighted means"), std::string::npos) << r.err;
+  // Shorter than the default segment, or --segment 0: one piece, no segments listed.
+  for (const auto& extra : {std::vector<std::string>{}, std::vector<std::string>{"--segment", "0"}}) {
+    std::vector<std::string> args = {"metrics", "--ref", p("ref.wav"), "--deg", p("deg.wav"), "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto w = run_masa(args);
+    ASSERT_EQ(w.rc, 0) << w.err;
+    const auto jw = nlohmann::json::parse(w.out);
+    EXPECT_FALSE(jw.contains("segments"));
+    EXPECT_DOUBLE_EQ(jw["stoi"].get<double>(), masa::metrics::stoi(clean, noisy, 16000));
+  }
+  EXPECT_EQ(run_masa({"metrics", "--ref", p("ref.wav"), "--deg", p("deg.wav"), "--segment", "-1"}).rc, 2);
 }

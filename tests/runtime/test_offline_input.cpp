@@ -80,6 +80,29 @@ TEST(OfflineInput, OtherRatesAreConvertedLikeTheWholeSignalConverterToTheExactLe
   }
 }
 
+TEST(OfflineInput, DownToAnotherOutputRateNoInputFrameIsLost) {
+  // 48 → 16 kHz: libsoxr took 1023 of the first 1024 frames when its output was limited, and the
+  // 1024th was dropped — every converted stream lagged by a 48-kHz sample (a third of a 16-kHz
+  // one). Held back and given again, the blocks equal the whole-signal converter exactly.
+  const auto p = write_tone("oi16.wav", 48000, 1, 2.0);
+  const AudioData whole = masa::audio_io::read_audio(p);
+  masa::rt::OfflineInput in(p, masa::rt::OfflineInput::Options{.output_rate = 16000, .role = "degraded signal"});
+  EXPECT_EQ(in.frames(), 32000);
+  const auto got = read_all(in);
+  EXPECT_EQ(got[0], masa::dsp::resample(whole.channel(0), 48000, 16000));
+}
+
+TEST(OfflineInput, TheRoleNamesTheSignalInErrors) {
+  const auto p = write_tone("oirole.wav", 48000, 1, 1.0, 0.5f);
+  masa::rt::OfflineInput in(p, masa::rt::OfflineInput::Options{.output_rate = 16000, .role = "reference signal"});
+  try {
+    read_all(in);
+    ADD_FAILURE() << "a NaN was read";
+  } catch (const masa::audio_io::AudioFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("of channel 0 is NaN; the reference signal must be finite"), std::string::npos) << e.what();
+  }
+}
+
 TEST(OfflineInput, ABadSampleFarIntoTheFileIsReportedWithItsPosition) {
   const auto p = write_tone("oinan.wav", 48000, 3, 6.0, 5.5f);
   masa::rt::OfflineInput in(p);

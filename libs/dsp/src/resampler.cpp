@@ -20,7 +20,9 @@ StreamResampler::StreamResampler(StreamResampler&& other) noexcept
       params_(other.params_),
       max_output_frames_(other.max_output_frames_),
       input_total_(other.input_total_),
-      output_total_(other.output_total_) {}
+      output_total_(other.output_total_),
+      held_(std::move(other.held_)),
+      held_frames_(other.held_frames_) {}
 
 StreamResampler& StreamResampler::operator=(StreamResampler&& other) noexcept {
   if (this != &other) {
@@ -30,6 +32,8 @@ StreamResampler& StreamResampler::operator=(StreamResampler&& other) noexcept {
     max_output_frames_ = other.max_output_frames_;
     input_total_ = other.input_total_;
     output_total_ = other.output_total_;
+    held_ = std::move(other.held_);
+    held_frames_ = other.held_frames_;
   }
   return *this;
 }
@@ -60,33 +64,69 @@ void StreamResampler::configure(const ResamplerParams& params) {
   soxr_clear(s);
   input_total_ = 0;
   output_total_ = 0;
+  held_.assign(2 * params.max_input_frames * static_cast<size_t>(params.channels), 0.0f);
+  held_frames_ = 0;
 }
 
 void StreamResampler::reset() {
   if (soxr_ != nullptr) soxr_clear(static_cast<soxr_t>(soxr_));
   input_total_ = 0;
   output_total_ = 0;
+  held_frames_ = 0;
 }
 
 size_t StreamResampler::process(std::span<const float> in, std::span<float> out) {
   const size_t ch = static_cast<size_t>(params_.channels);
+  const size_t frames = in.size() / ch;
   // soxr emits in bursts (0, 490, 0, 489 … frames per 1024 in at 48→16 kHz) and keeps what
   // does not fit. Asking for no more than the running quota smooths delivery to 341/342.
-  input_total_ += in.size() / ch;
+  input_total_ += static_cast<int64_t>(frames);
   const auto quota = static_cast<int64_t>(static_cast<double>(input_total_) * params_.output_rate / params_.input_rate);
-  const size_t want = static_cast<size_t>(std::max<int64_t>(0, quota - output_total_));
+  size_t want = std::min(static_cast<size_t>(std::max<int64_t>(0, quota - output_total_)), out.size() / ch);
+  // With its output limited soxr may take fewer input frames than it is given (48→16 kHz: 1023
+  // of the first 1024); those are held here and given again first, or they would be lost (the
+  // whole stream then lags the input by a sample).
+  const float* src = in.data();
+  size_t avail = frames;
+  if (held_frames_ > 0) {
+    if ((held_frames_ + frames) * ch > held_.size()) want = out.size() / ch;  // never expected: drain
+    const size_t room = held_.size() / ch - held_frames_;
+    const size_t take = std::min(frames, room);
+    std::copy_n(in.data(), take * ch, held_.begin() + static_cast<std::ptrdiff_t>(held_frames_ * ch));
+    held_frames_ += take;
+    src = held_.data();
+    avail = held_frames_;
+  }
   size_t idone = 0, odone = 0;
-  soxr_process(static_cast<soxr_t>(soxr_), in.data(), in.size() / ch, &idone, out.data(), std::min(want, out.size() / ch), &odone);
+  soxr_process(static_cast<soxr_t>(soxr_), src, avail, &idone, out.data(), want, &odone);
+  const size_t left = avail - idone;
+  if (left > 0) {
+    // (Overlapping ranges when src is held_ itself: std::copy moves towards the front safely.)
+    std::copy(src + idone * ch, src + avail * ch, held_.begin());
+  }
+  held_frames_ = left;
   output_total_ += static_cast<int64_t>(odone);
   return odone;
 }
 
 size_t StreamResampler::flush(std::span<float> out) {
   const size_t ch = static_cast<size_t>(params_.channels);
-  size_t idone = 0, odone = 0;
-  soxr_process(static_cast<soxr_t>(soxr_), nullptr, 0, &idone, out.data(), out.size() / ch, &odone);
-  output_total_ += static_cast<int64_t>(odone);
-  return odone;
+  size_t idone = 0, odone = 0, written = 0;
+  if (held_frames_ > 0) {
+    soxr_process(static_cast<soxr_t>(soxr_), held_.data(), held_frames_, &idone, out.data(), out.size() / ch, &odone);
+    std::copy(held_.begin() + static_cast<std::ptrdiff_t>(idone * ch), held_.begin() + static_cast<std::ptrdiff_t>(held_frames_ * ch),
+              held_.begin());
+    held_frames_ -= idone;
+    written = odone;
+    if (held_frames_ > 0 || written == out.size() / ch) {
+      output_total_ += static_cast<int64_t>(written);
+      return written;
+    }
+  }
+  soxr_process(static_cast<soxr_t>(soxr_), nullptr, 0, &idone, out.data() + written * ch, out.size() / ch - written, &odone);
+  written += odone;
+  output_total_ += static_cast<int64_t>(written);
+  return written;
 }
 
 double StreamResampler::delay_output_frames() const {

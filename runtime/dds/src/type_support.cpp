@@ -5,6 +5,8 @@
 #include <cstring>
 #include <type_traits>
 
+#include "BruteQualities.h"
+#include "BruteRequest.h"
 #include "DOA.h"
 #include "Float32.h"
 #include "Frequencies.h"
@@ -301,9 +303,60 @@ const char* processstats_from_c(const void* sp, void* mp) {
   return header_from_c(s.header, m.header);
 }
 
+// ---- masa_msgs/BruteRequest
+struct BruteRequestWire {
+  masa_msgs_msg_dds__BruteRequest_ c;
+  FrameScratch frame;
+};
+void brute_request_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::BruteRequest*>(mp);
+  auto& x = *static_cast<BruteRequestWire*>(w);
+  x.c.theta = m.theta;
+  x.c.range = m.range;
+  x.c.steps = m.steps;
+  x.c.id = m.id;
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* brute_request_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const masa_msgs_msg_dds__BruteRequest_*>(sp);
+  auto& m = *static_cast<msg::BruteRequest*>(mp);
+  if (!std::isfinite(s.theta) || !std::isfinite(s.range)) return "a float is NaN or infinite";
+  m.theta = s.theta;
+  m.range = s.range;
+  m.steps = s.steps;
+  m.id = s.id;
+  return header_from_c(s.header, m.header);
+}
+
+// ---- masa_msgs/BruteQualities
+struct BruteQualitiesWire {
+  masa_msgs_msg_dds__BruteQualities_ c;
+  FrameScratch frame;
+};
+void brute_qualities_to_c(const void* mp, void* w) {
+  const auto& m = *static_cast<const msg::BruteQualities*>(mp);
+  auto& x = *static_cast<BruteQualitiesWire*>(w);
+  x.c.id = m.id;
+  seq_to_c(m.thetas, x.c.thetas);
+  seq_to_c(m.stoi, x.c.stoi);
+  seq_to_c(m.si_sdr, x.c.si_sdr);
+  header_to_c(m.header, x.c.header, x.frame);
+}
+const char* brute_qualities_from_c(const void* sp, void* mp) {
+  const auto& s = *static_cast<const masa_msgs_msg_dds__BruteQualities_*>(sp);
+  auto& m = *static_cast<msg::BruteQualities*>(mp);
+  if (s.thetas._length != s.stoi._length || s.thetas._length != s.si_sdr._length) return "thetas, stoi and si_sdr differ in length";
+  m.id = s.id;
+  if (auto e = seq_from_c(s.thetas, m.thetas, "more thetas than the message holds (32)")) return e;
+  if (auto e = seq_from_c(s.stoi, m.stoi, "more stoi than the message holds (32)")) return e;
+  if (auto e = seq_from_c(s.si_sdr, m.si_sdr, "more si_sdr than the message holds (32)")) return e;
+  return header_from_c(s.header, m.header);
+}
+
 // The C sample must sit at the start of its wire struct: the transport hands `wire` to dds_write.
 static_assert(offsetof(DoaWire, c) == 0 && offsetof(JackAudioWire, c) == 0 && offsetof(TracksWire, c) == 0 &&
-              offsetof(QualityWire, c) == 0 && offsetof(ProcessStatsWire, c) == 0);
+              offsetof(QualityWire, c) == 0 && offsetof(ProcessStatsWire, c) == 0 && offsetof(BruteRequestWire, c) == 0 &&
+              offsetof(BruteQualitiesWire, c) == 0);
 
 constexpr int kDepth = 10;       // ROS 2 default
 constexpr int kAudioDepth = 100; // docs/design.md §4.1: audio keeps more
@@ -326,6 +379,10 @@ const TypeSupport kTypes[] = {
      quality_from_c},
     {msg::ProcessStats::kRosType, &masa_msgs_msg_dds__ProcessStats__desc, sizeof(msg::ProcessStats), sizeof(ProcessStatsWire),
      kDepth, processstats_to_c, processstats_from_c},
+    {msg::BruteRequest::kRosType, &masa_msgs_msg_dds__BruteRequest__desc, sizeof(msg::BruteRequest), sizeof(BruteRequestWire), kDepth,
+     brute_request_to_c, brute_request_from_c},
+    {msg::BruteQualities::kRosType, &masa_msgs_msg_dds__BruteQualities__desc, sizeof(msg::BruteQualities),
+     sizeof(BruteQualitiesWire), kDepth, brute_qualities_to_c, brute_qualities_from_c},
 };
 
 }  // namespace

@@ -180,6 +180,46 @@ template <class V> void visit_fields(Quality& m, V&& v) {
   v("header", m.header);
 }
 
+inline constexpr size_t kMaxBruteCandidates = 32;
+
+// masa_msgs/BruteRequest (/masa/brute_request): doaoptimizer_brute asks for the estimated quality
+// of `steps` steerings evenly spaced over theta ± range (the reference's BruteTheta request).
+struct BruteRequest {
+  static constexpr const char* kRosType = "masa_msgs/msg/BruteRequest";
+  float theta = 0.0f;  // degrees
+  float range = 0.0f;  // degrees either side
+  int32_t steps = 1;   // candidates (1: theta alone)
+  uint32_t id = 0;     // carried by the answer
+  Header header;
+  friend bool operator==(const BruteRequest&, const BruteRequest&) = default;
+};
+template <class V> void visit_fields(BruteRequest& m, V&& v) {
+  v("theta", m.theta);
+  v("range", m.range);
+  v("steps", m.steps);
+  v("id", m.id);
+  v("header", m.header);
+}
+
+// masa_msgs/BruteQualities (/masa/brute_qualities): onlinesqa_brute's answer — each candidate with
+// the estimated STOI and SI-SDR of the beam steered there over the last window. Stamp = window end.
+struct BruteQualities {
+  static constexpr const char* kRosType = "masa_msgs/msg/BruteQualities";
+  uint32_t id = 0;
+  FixedVector<float, kMaxBruteCandidates> thetas;
+  FixedVector<float, kMaxBruteCandidates> stoi;
+  FixedVector<float, kMaxBruteCandidates> si_sdr;
+  Header header;
+  friend bool operator==(const BruteQualities&, const BruteQualities&) = default;
+};
+template <class V> void visit_fields(BruteQualities& m, V&& v) {
+  v("id", m.id);
+  v("thetas", m.thetas);
+  v("stoi", m.stoi);
+  v("si_sdr", m.si_sdr);
+  v("header", m.header);
+}
+
 inline constexpr size_t kMaxStatsAgents = 16;
 
 // masa_msgs/AgentTiming: one agent's share of a live process's statistics.

@@ -1,8 +1,8 @@
 #pragma once
-// A recording read block by block for the offline executor, so that memory does not depend on
-// its length: checked as it is read (a NaN, an Inf or a sample beyond ±1000 is an error naming
-// the sample, the channel and the time), converted to 48 kHz when recorded at another rate, and
-// handed out planar, kBlockFrames frames at a time.
+// A recording read block by block for the offline executor (and for scoring), so that memory
+// does not depend on its length: checked as it is read (a NaN, an Inf or a sample beyond ±1000 is
+// an error naming the sample, the channel and the time), converted to 48 kHz (or another output
+// rate) when recorded at another rate, and handed out planar, kBlockFrames frames at a time.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -19,11 +19,16 @@ namespace masa::rt {
 class OfflineInput : public BlockSource {
  public:
   using NoticeFn = std::function<void(const std::string&)>;
+  struct Options {
+    int output_rate = kSampleRate;
+    std::string role = "input";  // names the signal in errors: "the <role> must be finite"
+  };
   // Opens the file (throws audio_io::AudioFileError); `notice` hears about a rate conversion.
   explicit OfflineInput(const std::filesystem::path& path, const NoticeFn& notice = {});
+  OfflineInput(const std::filesystem::path& path, const Options& options, const NoticeFn& notice = {});
 
   int channels() const override { return reader_.info().channels; }
-  // Frames at 48 kHz: the file's, or round(frames · 48000 / rate) when converted.
+  // Frames at the output rate: the file's, or round(frames · output / rate) when converted.
   int64_t frames() const override { return total_; }
   size_t read(std::span<float* const> planar) override;
 
@@ -36,6 +41,7 @@ class OfflineInput : public BlockSource {
   void check(const float* interleaved, int64_t frames) const;
 
   std::filesystem::path path_;
+  Options options_;
   audio_io::AudioReader reader_;
   bool convert_ = false;
   dsp::StreamResampler resampler_;

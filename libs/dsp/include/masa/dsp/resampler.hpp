@@ -43,6 +43,8 @@ class StreamResampler {
   size_t max_output_frames_ = 0;
   int64_t input_total_ = 0;
   int64_t output_total_ = 0;
+  std::vector<float> held_;  // input frames soxr did not take yet (interleaved)
+  size_t held_frames_ = 0;
 };
 
 // Whole-signal conversion of one channel, with the filter delay removed and the length
