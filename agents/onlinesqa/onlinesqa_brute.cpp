@@ -20,7 +20,7 @@
 
 #include "masa/beamforming/beamformer.hpp"
 #include "masa/core/angles.hpp"
-#include "masa/dsp/resampler.hpp"
+#include "masa/dsp/fir_decimator.hpp"
 #include "masa/messages/messages.hpp"
 #include "masa/quality_estimation/window_checks.hpp"
 #include "masa/runtime/registry.hpp"
@@ -106,10 +106,9 @@ class OnlineSqaBrute : public rt::Agent {
     } catch (const std::exception& e) {
       throw rt::ConfigError(std::string("parameter model: ") + e.what());
     }
-    resampler_.configure({static_cast<double>(rt::kSampleRate), static_cast<double>(kRate16), 1, static_cast<size_t>(rt::kBlockFrames)});
+    decimator_.configure({.factor = rt::kSampleRate / kRate16, .half_length = 48, .cutoff = 0.45});
     ring_.assign(static_cast<size_t>(mics_) * window48_, 0.0f);
-    beam48_.assign(rt::kBlockFrames, 0.0f);
-    converted_.assign(resampler_.max_output_frames(), 0.0f);
+    beam48_.assign(static_cast<size_t>(window48_), 0.0f);
     frame_.assign(static_cast<size_t>(vad_.frame_samples()), 0.0f);
     jobs_.assign(kSlots, Job{});
     for (auto& j : jobs_) {
@@ -211,27 +210,18 @@ class OnlineSqaBrute : public rt::Agent {
     work_->submit(now().sample + deadline_);
   }
 
-  // One candidate's 16 kHz beam of the job's window, from a cleared beamformer and converter.
+  // One candidate's 16 kHz beam of the job's window: a cleared beamformer over the whole window,
+  // then decimated whole (no converter state to clear: libsoxr's clearing allocates).
   void beamform(Job& j, int s) {
     std::array<const float*, beamforming::kMaxMics> ptrs{};
-    float* beam = j.beams.data() + static_cast<size_t>(s) * window16_;
     bf_.reset();
     bf_.steer(j.thetas[static_cast<size_t>(s)]);
-    resampler_.reset();
-    int64_t got = 0;
-    auto keep = [&](size_t k) {
-      const size_t take = std::min<size_t>(k, static_cast<size_t>(window16_ - got));
-      std::copy_n(converted_.begin(), take, beam + got);
-      got += static_cast<int64_t>(take);
-    };
     for (int b = 0; b < blocks_; ++b) {
       for (int c = 0; c < mics_; ++c)
         ptrs[static_cast<size_t>(c)] = j.mics.data() + static_cast<size_t>(c) * window48_ + static_cast<size_t>(b) * rt::kBlockFrames;
-      bf_.process({ptrs.data(), static_cast<size_t>(mics_)}, beam48_);
-      keep(resampler_.process(beam48_, converted_));
+      bf_.process({ptrs.data(), static_cast<size_t>(mics_)}, {beam48_.data() + static_cast<size_t>(b) * rt::kBlockFrames, rt::kBlockFrames});
     }
-    for (size_t k; got < window16_ && (k = resampler_.flush(converted_)) > 0;) keep(k);
-    std::fill(beam + got, beam + window16_, 0.0f);
+    decimator_.process(beam48_, {j.beams.data() + static_cast<size_t>(s) * window16_, static_cast<size_t>(window16_)});
   }
 
   // On the host's deferred-work thread (offline: in process()). Allocates nothing. The centre
@@ -245,7 +235,8 @@ class OnlineSqaBrute : public rt::Agent {
       silent_->add();
       return;
     }
-    vad_.reset();
+    // The detector is not reset between windows (WebRTC's reset allocates): its noise model
+    // carries on from the previous centre beams, which overlap this one.
     const size_t f = frame_.size();
     int frames = 0, speech = 0;
     for (size_t at = 0; at + f <= centre.size(); at += f, ++frames) {
@@ -312,11 +303,11 @@ class OnlineSqaBrute : public rt::Agent {
   int mics_ = 0, blocks_ = 0;
   int64_t window48_ = 0, window16_ = 0, deadline_ = 720, received_ = 0;
   beamforming::Beamformer bf_;
-  dsp::StreamResampler resampler_;
+  dsp::FirDecimator decimator_;
   vad::VoiceActivityDetector vad_;
   std::unique_ptr<sqa::QualityEstimator> estimator_;
   std::unique_ptr<rt::DeferredWork> work_;
-  std::vector<float> ring_, beam48_, converted_, frame_;
+  std::vector<float> ring_, beam48_, frame_;
   std::vector<Job> jobs_;
 };
 

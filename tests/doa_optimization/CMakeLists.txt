@@ -12,7 +12,7 @@ target_link_libraries(doaopt_protocol PRIVATE masa_doaopt_closed_loop)
 
 # The library on synthetic quality landscapes.
 masa_test(test_doa_optimization
-  SOURCES test_merge_statistics.cpp test_estimate_intake.cpp test_doa_optimizer.cpp test_closed_loop.cpp
+  SOURCES test_merge_statistics.cpp test_estimate_intake.cpp test_doa_optimizer.cpp test_closed_loop.cpp test_brute_search.cpp
   DEPS masa_doaopt_closed_loop masa::doa_optimization masa::core
   LABELS unit TIMEOUT 60)
 # Both agents through the offline executor, fed by the test agents of doaopt_test_agents.cpp.

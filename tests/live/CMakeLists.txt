@@ -16,3 +16,8 @@ masa_test(live_doacorrection_test SOURCES doacorrection_live_test.cpp DEPS masa:
 target_include_directories(live_doacorrection_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(live_doacorrection_test PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
 add_dependencies(live_doacorrection_test masa)
+# Brute and BruteMix under `masa coord` (about 2 × 40 s); alone for the same reason.
+masa_test(live_brute_test SOURCES brute_live_test.cpp DEPS masa::dds masa::core LABELS needs_jack TIMEOUT 300 RUN_SERIAL)
+target_include_directories(live_brute_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(live_brute_test PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
+add_dependencies(live_brute_test masa)

@@ -58,24 +58,6 @@ double tail_mean(const std::vector<std::pair<double, double>>& v, double seconds
   return sum / n;
 }
 
-// CPU time of a process over its life so far, as a share of one core (/proc/PID/stat).
-double cpu_share(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto close_paren = stat.rfind(')');
-  if (close_paren == std::string::npos) return NAN;
-  std::istringstream f(stat.substr(close_paren + 2));
-  std::vector<std::string> fields{std::istream_iterator<std::string>(f), std::istream_iterator<std::string>()};
-  // Fields after the name, from "state" (field 3): utime 14, stime 15, starttime 22.
-  const double ticks = static_cast<double>(::sysconf(_SC_CLK_TCK));
-  const double cpu = (std::stod(fields[14 - 3]) + std::stod(fields[15 - 3])) / ticks;
-  const double start = std::stod(fields[22 - 3]) / ticks;
-  std::ifstream up("/proc/uptime");
-  double uptime = 0;
-  up >> uptime;
-  return cpu / std::max(1e-3, uptime - start);
-}
-
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -182,7 +164,7 @@ TEST_F(DoaCorrectionLive, OneProcessMatchesTheOfflineRunWithoutXruns) {
   Child play({kMasa, "play", (dir_ / "scene" / "mixture.wav").string(), "--connect", "^masa_live:input_"});
   ASSERT_EQ(play.wait(60), 0) << play.read_rest(1);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const double cpu = cpu_share(live.pid());
+  const double cpu = masa::testing::cpu_share(live.pid());
   const auto delays = listen.audio_delays();
   live.signal(SIGINT);
   ASSERT_EQ(live.wait(20), 0) << live.read_rest(1);
@@ -241,7 +223,7 @@ TEST_F(DoaCorrectionLive, OneProcessPerAgentMatchesAndRecoversFromAKilledSoundlo
   const double off = tail_mean(offline_, 5.0), on = tail_mean(theta, 5.0);
   std::printf("DOACorrection distributed: offline θ_corr %.2f°, live %.2f° (last 5 s)\n", off, on);
   EXPECT_LT(masa::angular_distance(on, off), 3.0);
-  for (const auto& [name, pid] : agents) std::printf("  %-14s CPU %.1f %% of one core\n", name.c_str(), 100 * cpu_share(pid));
+  for (const auto& [name, pid] : agents) std::printf("  %-14s CPU %.1f %% of one core\n", name.c_str(), 100 * masa::testing::cpu_share(pid));
 
   // Kill soundloc: the coordinator restarts it, and θ_est comes back within 3 s.
   const double t_kill = listen.now();

@@ -12,7 +12,12 @@
 
 #include <jack/jack.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <functional>
 #include <cstdlib>
 #include <string>
@@ -250,5 +255,23 @@ class JackDummyServer {
   Child server_;
   bool ready_ = false;
 };
+
+// CPU time of a process over its life so far, as a share of one core (/proc/PID/stat).
+inline double cpu_share(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close_paren = stat.rfind(')');
+  if (close_paren == std::string::npos) return NAN;
+  std::istringstream f(stat.substr(close_paren + 2));
+  std::vector<std::string> fields{std::istream_iterator<std::string>(f), std::istream_iterator<std::string>()};
+  // Fields after the name, from "state" (field 3): utime 14, stime 15, starttime 22.
+  const double ticks = static_cast<double>(::sysconf(_SC_CLK_TCK));
+  const double cpu = (std::stod(fields[14 - 3]) + std::stod(fields[15 - 3])) / ticks;
+  const double start = std::stod(fields[22 - 3]) / ticks;
+  std::ifstream up("/proc/uptime");
+  double uptime = 0;
+  up >> uptime;
+  return cpu / std::max(1e-3, uptime - start);
+}
 
 }  // namespace masa::testing

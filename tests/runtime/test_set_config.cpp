@@ -74,7 +74,7 @@ TEST(SetConfig, ErrorsNameFileLineAndField) {
 TEST(SetConfig, EveryShippedSetParses) {
   const auto dir = std::filesystem::path(MASA_SOURCE_DIR);
   const auto names = available_sets(dir);
-  for (const char* required : {"Linear", "FrequencySelection", "DOACorrection", "DOACorrectionMix"}) {
+  for (const char* required : {"Linear", "FrequencySelection", "DOACorrection", "DOACorrectionMix", "Brute", "BruteMix"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), required), names.end()) << required;
   }
   for (const auto& n : names) {
