@@ -15,9 +15,10 @@
 
 namespace masa::cli {
 
-// Five minutes: every scene of docs/results is scored in one piece, and a segment's two 16-kHz
-// signals take 19 MB each.
-constexpr double kDefaultScoringSegmentS = 300.0;
+// Two minutes: every scene of docs/results is scored in one piece (none is longer), and the
+// metrics' working memory stays near 200 MB (BSS-eval, STOI and PESQ take about 1.7 MB per second
+// of the piece they score).
+constexpr double kDefaultScoringSegmentS = 120.0;
 
 // One mono file read in consecutive ranges at `rate` (converted when the file has another).
 // Throws ConfigError for a file that is not mono, audio_io::AudioFileError for one that is
