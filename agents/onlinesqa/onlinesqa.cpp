@@ -26,9 +26,9 @@
 #include <vector>
 
 #include "masa/messages/messages.hpp"
+#include "masa/quality_estimation/speech_windower.hpp"
 #include "masa/quality_estimation/window_checks.hpp"
 #include "masa/runtime/registry.hpp"
-#include "masa/voice_activity/voice_activity_detector.hpp"
 #include "quality_estimator.hpp"
 
 namespace masa::agents {
@@ -101,7 +101,7 @@ class OnlineSqa : public rt::Agent {
       vad::VoiceActivityParams vp;
       vp.sample_rate = kRate;
       vp.likelihood = vad::likelihood_from_string(vad_likelihood_);
-      vad_.configure(vp);
+      windower_.configure(window_, hop_, vp);
     } catch (const std::exception& e) {
       throw rt::ConfigError(std::string("parameter vad_likelihood: ") + e.what());
     }
@@ -112,10 +112,6 @@ class OnlineSqa : public rt::Agent {
     } catch (const std::exception& e) {
       throw rt::ConfigError(std::string("parameter model: ") + e.what());
     }
-    frame_ = vad_.frame_samples();
-    audio_.assign(static_cast<size_t>(window_), 0.0f);
-    frame_buf_.assign(static_cast<size_t>(frame_), 0.0f);
-    vad_ring_.assign(static_cast<size_t>(window_ / frame_ + 4), 0);
     if (ctx.info) {
       ctx.info("onlinesqa: " + estimator_->describe() + " from " + path.string() + "; window " + std::to_string(window_) +
                " samples, hop " + std::to_string(hop_));
@@ -160,58 +156,29 @@ class OnlineSqa : public rt::Agent {
   };
 
   void reset() {
-    received_ = 0;
-    next_end_ = window_;
-    frame_fill_ = 0;
-    frames_done_ = 0;
+    windower_.reset();
+    vad_seen_ = speech_seen_ = 0;
     smoother_.reset();
-    std::fill(vad_ring_.begin(), vad_ring_.end(), 0);
   }
 
   void on_audio(const msg::JackAudio& m) {
     const int64_t clock0 = msg::time_to_sample_clock(m.header.stamp);
-    const float* x = m.data.data();
-    const size_t n = m.data.size();
-    for (size_t i = 0; i < n; ++i) {
-      audio_[static_cast<size_t>(received_ % window_)] = x[i];
-      frame_buf_[static_cast<size_t>(frame_fill_++)] = x[i];
-      ++received_;
-      if (frame_fill_ == frame_) {
-        const bool speech = vad_.process(frame_buf_);
-        vad_ring_[static_cast<size_t>(frames_done_ % static_cast<int64_t>(vad_ring_.size()))] = speech ? 1 : 0;
-        ++frames_done_;
-        frame_fill_ = 0;
-        vad_frames_->add();
-        if (speech) vad_speech_->add();
-      }
-      if (received_ == next_end_) {
-        window_complete(clock0 + static_cast<int64_t>(i + 1) * kClockPerSample);
-        next_end_ += hop_;
-      }
-    }
-  }
-
-  // The share of the VAD frames lying wholly inside [received_ − window, received_) that were speech.
-  float speech_share() const {
-    const int64_t first = (received_ - window_ + frame_ - 1) / frame_;
-    const int64_t last = received_ / frame_;  // exclusive; every frame before it is decided
-    if (last <= first) return 0.0f;
-    int64_t speech = 0;
-    for (int64_t f = first; f < last; ++f) speech += vad_ring_[static_cast<size_t>(f % static_cast<int64_t>(vad_ring_.size()))];
-    return static_cast<float>(static_cast<double>(speech) / static_cast<double>(last - first));
+    windower_.push(m.data.span(), [&](size_t i) { window_complete(clock0 + static_cast<int64_t>(i + 1) * kClockPerSample); });
+    // The windower counts the VAD's frames; the declared counters follow.
+    vad_frames_->add(windower_.frames_decided() - vad_seen_);
+    vad_speech_->add(windower_.speech_frames() - speech_seen_);
+    vad_seen_ = windower_.frames_decided();
+    speech_seen_ = windower_.speech_frames();
   }
 
   void window_complete(int64_t window_end_clock) {
-    // The window in time order starts at ring index received_ % window_ (the level checks need
-    // no order).
-    const size_t start = static_cast<size_t>(received_ % window_);
-    switch (quality::check_window_levels(audio_, checks_)) {
+    switch (quality::check_window_levels(windower_.ring(), checks_)) {
       case quality::WindowVerdict::NonFinite: non_finite_->add(); return;
       case quality::WindowVerdict::Silent: silent_->add(); return;
       case quality::WindowVerdict::Clipped: clipped_->add(); return;
       case quality::WindowVerdict::Assess: break;
     }
-    const float share = speech_share();
+    const float share = windower_.speech_share();
     if (share < min_speech_share_) {
       low_speech_->add();
       return;
@@ -222,9 +189,7 @@ class OnlineSqa : public rt::Agent {
       return;
     }
     Job* job = &jobs_[static_cast<size_t>(slot)];
-    std::copy(audio_.begin() + static_cast<std::ptrdiff_t>(start), audio_.end(), job->samples.begin());
-    std::copy(audio_.begin(), audio_.begin() + static_cast<std::ptrdiff_t>(start),
-              job->samples.begin() + static_cast<std::ptrdiff_t>(window_ - static_cast<int>(start)));
+    windower_.copy_window(job->samples);
     job->window_end_clock = window_end_clock;
     job->completed_at = now().sample;
     job->speech_share = share;
@@ -285,16 +250,13 @@ class OnlineSqa : public rt::Agent {
               *clipped_ = nullptr, *non_finite_ = nullptr, *busy_ = nullptr, *failed_ = nullptr, *late_ = nullptr,
               *vad_frames_ = nullptr, *vad_speech_ = nullptr;
 
-  int window_ = 48000, hop_ = 24000, frame_ = 160;
+  int window_ = 48000, hop_ = 24000;
   int64_t deadline_ = 720;
-  vad::VoiceActivityDetector vad_;
+  quality::SpeechWindower windower_;
+  uint64_t vad_seen_ = 0, speech_seen_ = 0;
   std::unique_ptr<sqa::QualityEstimator> estimator_;
   std::vector<Job> jobs_;
   std::unique_ptr<rt::DeferredWork> work_;
-  std::vector<float> audio_, frame_buf_;
-  std::vector<uint8_t> vad_ring_;
-  int64_t received_ = 0, next_end_ = 0, frames_done_ = 0;
-  int frame_fill_ = 0;
   quality::WindowCheckParams checks_;
   quality::QualitySmoother smoother_;
 };
