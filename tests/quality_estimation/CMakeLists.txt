@@ -1,5 +1,5 @@
 masa_test(quality_estimation_tests
-  SOURCES test_qe_small.cpp
+  SOURCES test_qe_small.cpp test_window_checks.cpp
   DEPS masa::quality_estimation
   LABELS unit)
 
