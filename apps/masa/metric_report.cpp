@@ -40,7 +40,7 @@ void compute_pesq(const std::vector<float>& ref_in, const std::vector<float>& de
 
 }  // namespace
 
-MetricValues compute_metrics(const std::vector<float>& ref, const std::vector<float>& deg, int rate, bool with_pesq) {
+MetricValues intelligibility_metrics(const std::vector<float>& ref, const std::vector<float>& deg, int rate) {
   MetricValues v;
   v.sample_rate = rate;
   v.samples = ref.size();
@@ -48,6 +48,11 @@ MetricValues compute_metrics(const std::vector<float>& ref, const std::vector<fl
   v.stoi = s.value;
   v.stoi_too_short = s.too_short;
   v.estoi = metrics::stoi_detail(ref, deg, rate, true).value;
+  return v;
+}
+
+MetricValues compute_metrics(const std::vector<float>& ref, const std::vector<float>& deg, int rate, bool with_pesq) {
+  MetricValues v = intelligibility_metrics(ref, deg, rate);
   v.sdr_db = metrics::bss_eval_sdr(ref, deg, 512).sdr_db;
   v.si_sdr_db = metrics::si_sdr(ref, deg);
   const char* sel = std::getenv("MASA_PESQ");

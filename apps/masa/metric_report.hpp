@@ -30,6 +30,8 @@ struct MetricValues {
 // (PESQ's own refusals — too short, no speech — are reported as PESQ unavailable with the reason).
 // MASA_PESQ=off skips PESQ.
 MetricValues compute_metrics(const std::vector<float>& ref, const std::vector<float>& deg, int rate, bool with_pesq);
+// STOI and ESTOI only (what a silent degraded signal still has; the rest left at their defaults).
+MetricValues intelligibility_metrics(const std::vector<float>& ref, const std::vector<float>& deg, int rate);
 
 // JSON numbers (infinities as null, which JSON lacks, with a note in "non_finite").
 nlohmann::json metrics_json(const MetricValues& v);

@@ -6,7 +6,6 @@
 
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/metrics/alignment.hpp"
-#include "masa/metrics/stoi.hpp"
 #include "masa/runtime/agent.hpp"
 
 namespace masa::cli {
@@ -31,13 +30,7 @@ std::string seconds(double t) { return format_value(t, 3); }
 // What a silent degraded signal still has: STOI and ESTOI; SDR is undefined (mir_eval refuses
 // it too).
 MetricValues silent_degraded_metrics(const std::vector<float>& ref, const std::vector<float>& deg, int rate, const std::string& role) {
-  MetricValues v;
-  v.sample_rate = rate;
-  v.samples = ref.size();
-  const auto s = metrics::stoi_detail(ref, deg, rate, false);
-  v.stoi = s.value;
-  v.stoi_too_short = s.too_short;
-  v.estoi = metrics::stoi_detail(ref, deg, rate, true).value;
+  MetricValues v = intelligibility_metrics(ref, deg, rate);
   v.sdr_db = v.si_sdr_db = -std::numeric_limits<double>::infinity();
   v.pesq.reason = "the " + role + " is silent";
   return v;
