@@ -16,6 +16,7 @@ option(MASA_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(MASA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MASA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MASA_BUILD_TRAINING "Build masa-train when libtorch is found" ON)
+option(MASA_DASHBOARD_PAGE "Embed the dashboard's browser page (its uPlot comes from npm: scripts/setup.sh); OFF builds from Debian packages alone" ON)
 option(MASA_FUZZ "Build fuzz/ as libFuzzer programs with ASan + UBSan (clang; see scripts/fuzz.sh)" OFF)
 # The sanitizer tiers (scripts/sanitizers.sh): address = ASan + UBSan, thread = TSan.
 set(MASA_SANITIZE "" CACHE STRING "Build everything with sanitizers: address (ASan + UBSan) or thread (TSan)")

@@ -2,16 +2,23 @@
 # binary. uPlot comes from npm; scripts/setup.sh runs `npm ci` in apps/masa/web.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 set(MASA_WEB_DIR "${CMAKE_CURRENT_SOURCE_DIR}/web")
-set(MASA_UPLOT_DIR "${MASA_WEB_DIR}/node_modules/uplot/dist")
-if(NOT EXISTS "${MASA_UPLOT_DIR}/uPlot.iife.min.js")
-  message(FATAL_ERROR "uPlot is not installed in ${MASA_WEB_DIR}/node_modules: run scripts/setup.sh (it runs npm ci there)")
+# The page's plotting library (uPlot) is the only thing the build takes from npm: with the page
+# off, the core builds from Debian packages alone and the server still streams /events.
+if(MASA_DASHBOARD_PAGE)
+  set(MASA_UPLOT_DIR "${MASA_WEB_DIR}/node_modules/uplot/dist")
+  if(NOT EXISTS "${MASA_UPLOT_DIR}/uPlot.iife.min.js")
+    message(FATAL_ERROR "uPlot is not installed in ${MASA_WEB_DIR}/node_modules: run scripts/setup.sh (it runs npm ci "
+                        "there), or configure with -DMASA_DASHBOARD_PAGE=OFF to build without the dashboard's page")
+  endif()
+  set(MASA_WEB_FILES
+    "index.html=${MASA_WEB_DIR}/index.html"
+    "dashboard.js=${MASA_WEB_DIR}/dashboard.js"
+    "dashboard.css=${MASA_WEB_DIR}/dashboard.css"
+    "uPlot.iife.min.js=${MASA_UPLOT_DIR}/uPlot.iife.min.js"
+    "uPlot.min.css=${MASA_UPLOT_DIR}/uPlot.min.css")
+else()
+  set(MASA_WEB_FILES "index.html=${MASA_WEB_DIR}/without_page.html")
 endif()
-set(MASA_WEB_FILES
-  "index.html=${MASA_WEB_DIR}/index.html"
-  "dashboard.js=${MASA_WEB_DIR}/dashboard.js"
-  "dashboard.css=${MASA_WEB_DIR}/dashboard.css"
-  "uPlot.iife.min.js=${MASA_UPLOT_DIR}/uPlot.iife.min.js"
-  "uPlot.min.css=${MASA_UPLOT_DIR}/uPlot.min.css")
 set(MASA_WEB_DEPENDS "")
 foreach(entry IN LISTS MASA_WEB_FILES)
   string(REGEX REPLACE "^[^=]*=" "" path "${entry}")

@@ -1,3 +1,5 @@
+# The page in a browser: only when it is built in (MASA_DASHBOARD_PAGE, apps/masa/dashboard.cmake).
+if(MASA_DASHBOARD_PAGE)
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 masa_test(test_dashboard
   SOURCES test_dashboard.cpp
@@ -6,6 +8,7 @@ masa_test(test_dashboard
   TIMEOUT 120)
 target_compile_definitions(test_dashboard PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")
 add_dependencies(test_dashboard masa)
+endif()
 
 # Live mode: messages published over DDS (loopback only) reach the page's event stream.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
