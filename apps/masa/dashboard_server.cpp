@@ -10,6 +10,7 @@
 #include "masa/dds/transport.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/topic_type.hpp"
+#include "masa/scene_truth/scene_truth.hpp"
 #include "run_report.hpp"
 
 namespace masa::cli {
@@ -302,13 +303,12 @@ void replay_run(const fs::path& run_dir, EventHub& hub, double speed, const std:
   json meta{{"type", "meta"}, {"t", 0.0}, {"set", manifest["set"].value("name", "")}, {"duration", manifest["input"].value("seconds", 0.0)}};
   const std::optional<fs::path> scene = scene_of_run(manifest, scene_dir);
   if (scene) {
-    std::ifstream in(*scene / "truth.json");
-    const json truth = json::parse(in, nullptr, false);
-    if (!truth.is_discarded()) {
-      for (const auto& s : truth.value("sources", json::array())) {
-        const json az = s.value("azimuth", json::array());
-        if (s.value("role", "") == "target" && az.is_array() && !az.empty() && numbers(az[0], 2)) meta["ref_doa"] = az[0][1];
-      }
+    // The target's first azimuth is the page's reference line; a truth it cannot read costs only that.
+    try {
+      const auto truth = scene::read_truth(*scene / "truth.json");
+      for (const auto& s : truth.sources)
+        if (s.role == "target" && !s.azimuth.empty()) meta["ref_doa"] = s.azimuth.front().deg;
+    } catch (const scene::TruthError&) {
     }
   }
   std::vector<Timed> events;

@@ -14,6 +14,7 @@
 
 #include "masa/metrics/doa_error.hpp"
 #include "masa/runtime/agent.hpp"
+#include "masa/scene_truth/scene_truth.hpp"
 #include "masa/subprocess/subprocess.hpp"
 #include "svg_chart.hpp"
 
@@ -58,37 +59,8 @@ std::string esc(const std::string& s) {
   return o;
 }
 
-struct SourceTruth {
-  std::string id, cls;
-  std::vector<metrics::TimedAngle> azimuth;
-};
-
-std::vector<SourceTruth> read_truth(const fs::path& truth_file) {
-  std::vector<SourceTruth> out;
-  std::ifstream in(truth_file);
-  json t;
-  try {
-    t = json::parse(in);
-  } catch (const json::exception& e) {
-    throw rt::ConfigError(truth_file.string() + ": not valid JSON (" + e.what() + ")");
-  }
-  if (!t.contains("sources") || !t["sources"].is_array()) throw rt::ConfigError(truth_file.string() + ": sources: missing");
-  try {
-    for (const auto& s : t["sources"]) {
-      SourceTruth st;
-      st.id = s.value("id", "");
-      st.cls = s.value("role", "") == "target" ? "target" : s.value("class", "");
-      for (const auto& k : s.value("azimuth", json::array())) st.azimuth.push_back({k.at(0).get<double>(), k.at(1).get<double>()});
-      out.push_back(std::move(st));
-    }
-  } catch (const json::exception& e) {
-    throw rt::ConfigError(truth_file.string() + ": sources: not the layout masa sim writes (" + e.what() + ")");
-  }
-  return out;
-}
-
 // Truth azimuth as a dense line (for plotting), wrapped like the estimates.
-ChartSeries truth_series(const SourceTruth& s, double t_end, const std::string& color) {
+ChartSeries truth_series(const scene::TruthSource& s, double t_end, const std::string& color) {
   ChartSeries c;
   c.style = ChartSeries::Style::Line;
   c.dashed = true;
@@ -136,19 +108,19 @@ ReportResult write_report(const ReportRequest& req) {
   json manifest = read_run_manifest(req.run_dir);
   const double duration = manifest["input"].value("seconds", 0.0);
   const std::optional<fs::path> scene = scene_of_run(manifest, req.scene_dir);
-  std::vector<SourceTruth> truth;
+  std::vector<scene::TruthSource> truth;
   std::vector<std::string> notices;
   if (scene) {
     // A truth file of another layout must not cost the whole report: it is drawn without truth.
     try {
-      truth = read_truth(*scene / "truth.json");
-    } catch (const rt::ConfigError& e) {
+      truth = scene::read_truth(*scene / "truth.json").sources;
+    } catch (const scene::TruthError& e) {
       notices.push_back(std::string("truth not used: ") + e.what());
     }
   }
-  const SourceTruth* target = nullptr;
+  const scene::TruthSource* target = nullptr;
   for (const auto& s : truth)
-    if (s.cls == "target") target = &s;
+    if (s.role == "target") target = &s;
   if (target && target->azimuth.empty()) {
     notices.push_back("truth not used for the target: " + (*scene / "truth.json").string() + " gives its source '" +
                       target->id + "' no azimuth knots");

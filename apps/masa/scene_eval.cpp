@@ -13,6 +13,7 @@
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/set_config.hpp"
+#include "masa/scene_truth/scene_truth.hpp"
 #include "offline_run.hpp"
 #include "segmented_scoring.hpp"
 
@@ -70,22 +71,20 @@ Scene load_scene(const fs::path& dir) {
   s.dir = dir;
   if (!fs::is_directory(dir)) throw ConfigError(dir.string() + ": not a scene directory (see docs/scene_format.md)");
   const fs::path truth_path = dir / "truth.json";
-  s.truth = read_json(truth_path);
-  if (!s.truth.contains("sources") || !s.truth["sources"].is_array())
-    throw ConfigError(truth_path.string() + ": field sources must be a list");
-  const nlohmann::json* target = nullptr;
-  for (const auto& src : s.truth["sources"])
-    if (src.is_object() && src.value("role", "") == "target") target = &src;
-  if (target == nullptr) throw ConfigError(truth_path.string() + ": no source has \"role\": \"target\"; masa eval scores the target");
-  if (!target->contains("id") || !(*target)["id"].is_string()) throw ConfigError(truth_path.string() + ": the target source needs an id");
-  s.target_id = (*target)["id"].get<std::string>();
-  if (!target->contains("azimuth") || !(*target)["azimuth"].is_array() || (*target)["azimuth"].empty())
-    throw ConfigError(truth_path.string() + ": sources[" + s.target_id + "].azimuth must be a non-empty list of [t, degrees]");
-  for (const auto& k : (*target)["azimuth"]) {
-    if (!k.is_array() || k.size() != 2 || !k[0].is_number() || !k[1].is_number())
-      throw ConfigError(truth_path.string() + ": sources[" + s.target_id + "].azimuth entries must be [t, degrees]");
-    s.target_azimuth.push_back({k[0].get<double>(), k[1].get<double>()});
+  scene::SceneTruth truth;
+  try {
+    truth = scene::read_truth(truth_path);
+  } catch (const scene::TruthError& e) {
+    throw ConfigError(e.what());
   }
+  s.truth = truth.document;
+  const scene::TruthSource* target = truth.target();
+  if (target == nullptr) throw ConfigError(truth_path.string() + ": no source has \"role\": \"target\"; masa eval scores the target");
+  if (target->id.empty()) throw ConfigError(truth_path.string() + ": the target source needs an id");
+  s.target_id = target->id;
+  if (target->azimuth.empty())
+    throw ConfigError(truth_path.string() + ": sources[" + s.target_id + "].azimuth must be a non-empty list of [t, degrees]");
+  s.target_azimuth = target->azimuth;
   const fs::path mixture = dir / "mixture.wav";
   const auto info = audio_io::read_audio_info(mixture);
   s.duration_s = static_cast<double>(info.frames) / info.sample_rate;

@@ -1,10 +1,17 @@
 #include "masa/runtime/deferred_work.hpp"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <thread>
 #include <vector>
 
 namespace masa::rt {
+
+namespace {
+constexpr int kWorkerNice = 10;  // about a tenth of a normal thread's share when both want the CPU
+}  // namespace
 
 namespace {
 
@@ -100,6 +107,10 @@ class ThreadedWork final : public DeferredWork, SlotRing {
 
  private:
   void run() {
+    // Background by design: the agents' audio work (their own threads, here and in the other
+    // agent processes) must win the CPU when a long job (onlinesqa_brute's five beams, about
+    // 36 ms) is running. Best effort: an unprivileged thread may always lower its priority.
+    setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), kWorkerNice);
     uint32_t done = done_.load(std::memory_order_relaxed);
     for (;;) {
       const uint32_t w = wake_.load(std::memory_order_acquire);

@@ -6,7 +6,7 @@ add_library(masa_train_lib STATIC
 target_include_directories(masa_train_lib PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(masa_train_lib PRIVATE ${MASA_WARNINGS})
 target_link_libraries(masa_train_lib PUBLIC masa_demucs_torch masa::sim masa::scene_signals masa::beamforming
-  masa::dsp masa::metrics masa::enhancement masa::nn masa::quality_estimation masa::audio_io masa::speech_corpus masa_qe_torch nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+  masa::dsp masa::metrics masa::enhancement masa::nn masa::quality_estimation masa::audio_io masa::speech_corpus masa::scene_truth masa_qe_torch nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
 
 add_executable(masa-train main.cpp)
 target_compile_options(masa-train PRIVATE ${MASA_WARNINGS})

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <stdexcept>
 
@@ -11,6 +10,7 @@
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/metrics/stoi.hpp"
 #include "masa/quality_estimation/qe_small.hpp"
+#include "masa/scene_truth/scene_truth.hpp"
 #include "masa/sim/trajectory.hpp"
 #include "quality_training.hpp"
 
@@ -36,12 +36,6 @@ nlohmann::json score(const std::vector<const QualityWindow*>& ws, const std::vec
     dt.push_back(ws[i]->si_sdr_db);
   }
   return quality_scores(sp, st, dp, dt);
-}
-
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  if (!in) throw std::runtime_error(p.string() + ": cannot read");
-  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 }  // namespace
@@ -88,21 +82,16 @@ nlohmann::json evaluate_quality(const std::filesystem::path& model, const std::v
 }
 
 nlohmann::json sweep_quality(const QualitySweepOptions& o) {
-  const auto truth = nlohmann::json::parse(read_text(o.scene_dir / "truth.json"));
+  const auto truth = scene::read_truth(o.scene_dir / "truth.json");
   const auto mix = audio_io::read_audio(o.scene_dir / "mixture.wav");
-  ArrayGeometry array;
-  array.name = truth.at("array").value("name", "scene");
-  array.speed_of_sound = truth.at("array").value("speed_of_sound", kSpeedOfSound);
-  for (const auto& m : truth.at("array").at("mics")) array.mics.push_back({m[0], m[1], m[2]});
-  const nlohmann::json* target = nullptr;
-  for (const auto& s : truth.at("sources"))
-    if (s.value("role", "") == "target") target = &s;
+  if (!truth.array) throw std::runtime_error(o.scene_dir.string() + ": truth.json has no array");
+  const ArrayGeometry& array = *truth.array;
+  const scene::TruthSource* target = truth.target();
   if (target == nullptr) throw std::runtime_error(o.scene_dir.string() + ": truth.json has no target source");
   std::vector<sim::AzimuthKnot> knots;
-  for (const auto& k : target->at("azimuth")) knots.push_back({k[0], k[1]});
-  std::vector<sim::Interval> activity;
-  for (const auto& a : target->at("activity")) activity.emplace_back(a[0], a[1]);
-  const auto clean_file = audio_io::read_audio(o.scene_dir / "refs" / (target->at("id").get<std::string>() + ".image.16k.wav"));
+  for (const auto& k : target->azimuth) knots.push_back({k.t, k.deg});
+  std::vector<sim::Interval> activity(target->activity.begin(), target->activity.end());
+  const auto clean_file = audio_io::read_audio(o.scene_dir / "refs" / (target->id + ".image.16k.wav"));
   const std::vector<float>& clean = clean_file.samples;
 
   Estimator est(o.model, o.window);
