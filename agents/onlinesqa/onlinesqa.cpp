@@ -18,7 +18,8 @@
 //   that is ready; one that is not ready by its deadline's block is published when it is, and
 //   counted as late. The agent cannot tell which host it has.
 // The reference (online_sqa.py) weights the previous value instead, Q ← w·Q_prev + (1 − w)·Q_new
-// with w = smooth_weight 0.9; in this file's terms that is α = 1 − w = 0.1 (sdr_alpha's default).
+// with w = smooth_weight 0.9; in this file's terms that is α = 1 − w = 0.1, the default of both
+// stoi_alpha and sdr_alpha (one reading for both; measured in docs/agents/onlinesqa.md).
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -59,7 +60,9 @@ class OnlineSqa : public rt::Agent {
         .range(0.0, 1.0);
     d.param("vad_likelihood", &vad_likelihood_, "WebRTC voice detection likelihood (high calls the most frames speech)")
         .choices({"very_low", "low", "moderate", "high"});
-    d.param("stoi_alpha", &stoi_alpha_, "smoothing weight of the new STOI value: Q ← α·Q_new + (1 − α)·Q_prev")
+    d.param("stoi_alpha", &stoi_alpha_,
+            "smoothing weight of the new STOI value: Q ← α·Q_new + (1 − α)·Q_prev (0.1, as sdr_alpha: the reference's "
+            "smooth_weight 0.9 on the old value; the paper's 0.65 steered worse, docs/agents/onlinesqa.md)")
         .range(0.0, 1.0);
     d.param("sdr_alpha", &sdr_alpha_,
             "smoothing weight of the new SI-SDR value (0.1 = the reference's smooth_weight 0.9 on the old value)")
@@ -235,7 +238,7 @@ class OnlineSqa : public rt::Agent {
   double hop_s_ = 1.5;
   double min_speech_share_ = 0.75;
   std::string vad_likelihood_ = "low";
-  double stoi_alpha_ = 0.65;
+  double stoi_alpha_ = 0.1;
   double sdr_alpha_ = 0.1;
   std::string model_ = "models/qe-small.safetensors";
   double deadline_s_ = 0.015;

@@ -12,7 +12,7 @@ agents:
     params: {min_phase: 20.0, mag_mult: 0.1, mag_threshold: 0.0001, initial_doa: 15.0}
   - name: lstmmaskmix
   - name: onlinesqa
-    params: {hop: 1.5, window: 3.0, stoi_alpha: 0.65, min_speech_share: 0.75}
+    params: {hop: 1.5, window: 3.0, stoi_alpha: 0.1, min_speech_share: 0.75}
 audio:
   - {from: input, to: soundloc.mics}
   - {from: input, to: beamformphasemix.mics}

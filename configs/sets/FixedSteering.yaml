@@ -10,7 +10,7 @@ agents:
   - name: demucs
     params: {input_length: 0.512}
   - name: onlinesqa
-    params: {hop: 1.5, window: 3.0, stoi_alpha: 0.65, min_speech_share: 0.75}
+    params: {hop: 1.5, window: 3.0, stoi_alpha: 0.1, min_speech_share: 0.75}
 audio:
   - {from: input, to: beamformphase.mics}
 topics:
