@@ -72,18 +72,15 @@ class DoaOptimizerBruteAgent : public rt::Agent {
     start_pending_ = true;
   }
 
+  // The first block steers and asks at once, as every tick after it.
   void process(const rt::Block& b) override {
     if (!start_pending_) return;
     start_pending_ = false;
-    if (search_.started()) {
-      emit(search_.current_deg());
-    } else if (waiting_doa_ != kUnsetDoa) {
-      emit(waiting_doa_);
-    }
-    ask(b.start);
+    tick(b.start);
   }
 
  private:
+  // Republishes θ (or the waiting steering) and asks for the next candidates.
   void tick(rt::TimePoint t) {
     if (search_.started()) {
       emit(search_.current_deg());

@@ -125,7 +125,7 @@ TEST_P(BruteLive, RunsUnderCoordAnsweringWithEveryCandidateAndDroppingNoPeriod) 
   const auto until = Clock::now() + std::chrono::seconds(20);
   while (Clock::now() < until) {
     coord.read_line(line, 0.2);
-    if (std::getenv("MASA_TEST_XRUN_TRACE")) {
+    if (std::getenv("MASA_TEST_XRUN_TRACE")) {  // every process's xrun count as it goes, to see when they come
       std::lock_guard<std::mutex> lock(listen.mutex);
       std::string t;
       for (const auto& [process, st] : listen.stats) t.append(" ").append(std::to_string(st.xruns));
