@@ -42,7 +42,9 @@ void SpeechWindower::copy_window(std::span<float> out) const {
 }
 
 float SpeechWindower::speech_share() const {
-  const int64_t first = (received_ - window_ + frame_samples_ - 1) / frame_samples_;
+  // Before a whole window has arrived only the frames so far exist (the division must not see a
+  // negative numerator: it rounds toward zero, and a negative frame has no ring slot).
+  const int64_t first = std::max<int64_t>(0, received_ - window_ + frame_samples_ - 1) / frame_samples_;
   const int64_t last = received_ / frame_samples_;  // exclusive; every frame before it is decided
   if (last <= first) return 0.0f;
   int64_t speech = 0;
