@@ -100,15 +100,17 @@ MetricValues mean_of(const std::vector<ScoringSegment>& segments) {
 MonoSignalReader::MonoSignalReader(const fs::path& path, int rate, const std::string& role)
     : role_(role), input_(open_mono(path, rate, role)), block_(static_cast<size_t>(rt::kBlockFrames)) {}
 
+bool MonoSignalReader::refill() {
+  float* planar[1] = {block_.data()};
+  at_ = 0;
+  have_ = input_.read(planar);
+  return have_ > 0;
+}
+
 size_t MonoSignalReader::read(std::span<float> out) {
   size_t n = 0;
-  float* planar[1] = {block_.data()};
   while (n < out.size()) {
-    if (at_ == have_) {
-      at_ = 0;
-      have_ = input_.read(planar);
-      if (have_ == 0) break;
-    }
+    if (at_ == have_ && !refill()) break;
     const size_t k = std::min(out.size() - n, have_ - at_);
     std::copy_n(block_.begin() + static_cast<std::ptrdiff_t>(at_), k, out.begin() + static_cast<std::ptrdiff_t>(n));
     at_ += k;
@@ -118,10 +120,10 @@ size_t MonoSignalReader::read(std::span<float> out) {
 }
 
 void MonoSignalReader::skip(int64_t n) {
-  std::vector<float> sink(static_cast<size_t>(rt::kBlockFrames));
   while (n > 0) {
-    const size_t k = read({sink.data(), static_cast<size_t>(std::min<int64_t>(n, rt::kBlockFrames))});
-    if (k == 0) return;
+    if (at_ == have_ && !refill()) return;
+    const size_t k = static_cast<size_t>(std::min<int64_t>(n, static_cast<int64_t>(have_ - at_)));
+    at_ += k;
     n -= static_cast<int64_t>(k);
   }
 }

@@ -36,6 +36,8 @@ class MonoSignalReader {
   const std::string& role() const { return role_; }
 
  private:
+  bool refill();  // the next block into block_; false at the end
+
   std::string role_;
   rt::OfflineInput input_;
   std::vector<float> block_;

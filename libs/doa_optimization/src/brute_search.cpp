@@ -6,6 +6,7 @@
 #include <string>
 
 #include "masa/core/angles.hpp"
+#include "history.hpp"
 #include "masa/doa_optimization/merge_statistics.hpp"
 
 namespace masa::doaopt {
@@ -28,8 +29,6 @@ void BruteSearch::configure(const BruteSearchParams& p) {
   brute_hist_.assign(h, 0.0);
   weights_.assign(h, 0.0);
   scratch_.assign(h, 0.0);
-  est_lin_.assign(h, 0.0);
-  brute_lin_.assign(h, 0.0);
   reset();
 }
 
@@ -50,15 +49,6 @@ double BruteSearch::range_deg() const {
   return p_.range_initial_deg * std::pow(p_.range_final_deg / p_.range_initial_deg, f);
 }
 
-void BruteSearch::push(std::vector<double>& hist, size_t& n, double v) {
-  if (n < hist.size()) {
-    hist[n++] = v;
-    return;
-  }
-  std::rotate(hist.begin(), hist.begin() + 1, hist.end());
-  hist.back() = v;
-}
-
 std::optional<double> BruteSearch::on_estimates(std::span<const float> doas, std::span<const float> confs) {
   const IntakeResult r = current_ ? pick_tracking_estimate(doas, confs, *current_, p_.intake) : pick_first_estimate(doas, confs, p_.intake);
   counters_.non_finite += static_cast<uint64_t>(r.non_finite);
@@ -66,7 +56,7 @@ std::optional<double> BruteSearch::on_estimates(std::span<const float> doas, std
     ++counters_.estimates_rejected;
     return std::nullopt;
   }
-  push(est_hist_, est_n_, *r.theta);
+  detail::push_back_shift(est_hist_, est_n_, *r.theta);
   if (current_) return std::nullopt;
   current_ = *r.theta;
   brute_ = *r.theta;
@@ -93,14 +83,12 @@ std::optional<BruteRequestOut> BruteSearch::next_request(double now_s) {
 
 double BruteSearch::merged(double brute) {
   if (!p_.merge || est_n_ < 2 || brute_n_ < 2) return brute;
-  // Unwrapped around the first entry (merge_statistics.hpp works on linear angles).
-  for (size_t i = 0; i < est_n_; ++i) est_lin_[i] = est_hist_[0] + angular_difference(est_hist_[i], est_hist_[0]);
-  for (size_t i = 0; i < brute_n_; ++i) brute_lin_[i] = brute_hist_[0] + angular_difference(brute_hist_[i], brute_hist_[0]);
-  sigmoid_weights({weights_.data(), est_n_});
-  const double sigma_est = detrended_weighted_std({est_lin_.data(), est_n_}, {weights_.data(), est_n_}, {scratch_.data(), est_n_});
-  const double sigma_brute = sample_std({brute_lin_.data(), brute_n_});
-  const double w_est = merge_weight(sigma_brute, sigma_est);
-  const double mean_est = circular_mean({est_hist_.data(), est_n_});
+  const auto est = detail::valid_tail(est_hist_, est_n_), hist = detail::valid_tail(brute_hist_, brute_n_);
+  // (merge_statistics.hpp unwraps each history around its first entry itself.)
+  sigmoid_weights({weights_.data(), est.size()});
+  const double sigma_est = detrended_weighted_std(est, {weights_.data(), est.size()}, {scratch_.data(), est.size()});
+  const double w_est = merge_weight(sample_std(hist), sigma_est);
+  const double mean_est = circular_mean(est);
   return wrap180(mean_est + (1.0 - w_est) * angular_difference(brute, mean_est));
 }
 
@@ -125,7 +113,7 @@ std::optional<double> BruteSearch::on_answer(uint32_t id, std::span<const float>
     return std::nullopt;
   }
   brute_ = wrap180(thetas[static_cast<size_t>(best)]);
-  push(brute_hist_, brute_n_, brute_);
+  detail::push_back_shift(brute_hist_, brute_n_, brute_);
   ++iteration_;
   current_ = merged(brute_);
   return current_;

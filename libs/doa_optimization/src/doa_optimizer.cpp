@@ -6,23 +6,13 @@
 #include <stdexcept>
 
 #include "masa/core/angles.hpp"
+#include "history.hpp"
 #include "masa/doa_optimization/merge_statistics.hpp"
 
 namespace masa::doaopt {
-namespace {
 
-// Shifts `v` one place toward the front and puts x at the back (oldest first).
-void push_back_shift(std::vector<double>& v, int& n, double x) {
-  std::rotate(v.begin(), v.begin() + 1, v.end());
-  v.back() = x;
-  n = std::min(n + 1, static_cast<int>(v.size()));
-}
-
-std::span<const double> valid_tail(const std::vector<double>& v, int n) {
-  return std::span<const double>(v).subspan(v.size() - static_cast<size_t>(n));
-}
-
-}  // namespace
+using detail::push_back_shift;
+using detail::valid_tail;
 
 double quality_max(QualityType t) { return t == QualityType::Sdr ? 100.0 : 1.0; }
 

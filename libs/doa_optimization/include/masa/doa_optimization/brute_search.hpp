@@ -70,7 +70,6 @@ class BruteSearch {
 
  private:
   double merged(double brute);
-  void push(std::vector<double>& hist, size_t& n, double v);
 
   BruteSearchParams p_;
   std::optional<double> current_;
@@ -78,8 +77,8 @@ class BruteSearch {
   int iteration_ = 0;
   uint32_t next_id_ = 1, awaited_ = 0;
   double asked_at_ = 0.0;
-  std::vector<double> est_hist_, brute_hist_, weights_, scratch_, est_lin_, brute_lin_;  // sized in configure
-  size_t est_n_ = 0, brute_n_ = 0;
+  std::vector<double> est_hist_, brute_hist_, weights_, scratch_;  // sized in configure; histories oldest first
+  int est_n_ = 0, brute_n_ = 0;
   BruteCounters counters_;
 };
 
