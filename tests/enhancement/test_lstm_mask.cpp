@@ -23,23 +23,32 @@ std::filesystem::path scratch(const std::string& name) {
   return d / name;
 }
 
-LstmMaskConfig small(int inputs = 1) {
+LstmMaskConfig small(int inputs = 1, int gains = 1) {
   LstmMaskConfig c;
   c.n_fft = 128;
   c.hidden = 24;
   c.layers = 2;
   c.inputs = inputs;
+  c.gains = gains;
   c.max_gain = 1.0;  // gains in [0, 1], around 0.5: the model changes the signal and only takes away
   c.initial_gain = 0.5;
   return c;
 }
 
+LstmMaskWeights weights_of(const LstmMaskConfig& c, const std::map<std::string, nn::Tensor>& state,
+                           const std::string& name);
+
 LstmMaskWeights weights(const LstmMaskConfig& c, uint64_t seed = 5) {
   // Built piecewise: GCC 12 gives a false -Wrestrict on "w" + std::to_string(...) + ".safetensors".
   std::string name = "w";
-  name.append(std::to_string(c.inputs)).append(".safetensors");
+  name.append(std::to_string(c.inputs)).append(std::to_string(c.gains)).append(".safetensors");
+  return weights_of(c, enhancement::lstm_mask_random_state(c, seed), name);
+}
+
+LstmMaskWeights weights_of(const LstmMaskConfig& c, const std::map<std::string, nn::Tensor>& state,
+                           const std::string& name) {
   const auto p = scratch(name);
-  nn::write_safetensors(p, enhancement::lstm_mask_random_state(c, seed), c.to_metadata());
+  nn::write_safetensors(p, state, c.to_metadata());
   return LstmMaskWeights::load(nn::SafeTensors::load(p));
 }
 
@@ -70,8 +79,8 @@ std::vector<float> run_chunks(const LstmMaskWeights& w, const std::vector<float>
 }  // namespace
 
 TEST(LstmMask, StreamingInAnyChunkingEqualsOnePass) {
-  for (int inputs : {1, 2}) {
-    const auto w = weights(small(inputs));
+  for (const auto& [inputs, gains] : {std::pair{1, 1}, std::pair{2, 1}, std::pair{2, 2}}) {
+    const auto w = weights(small(inputs, gains));
     const auto t = noise(5000, 1), q = inputs == 2 ? noise(5000, 2) : std::vector<float>{};
     const auto whole = run_chunks(w, t, q, {1000});
     for (const auto& chunks : std::vector<std::vector<size_t>>{{1}, {7, 64, 333}, {64}, {999, 1}}) {
@@ -123,6 +132,23 @@ TEST(LstmMask, TheMixVariantReadsTheInterferenceBeam) {
   EXPECT_GT(d, 1e-3);
 }
 
+TEST(LstmMask, TwoGainsOfOneGiveTargetPlusInterferenceDelayed) {
+  // Output weights zero and every bias at the gain 1: y = T + I, i.e. mic 0 under the complement rule.
+  auto c = small(2, 2);
+  c.max_gain = 2.0;
+  c.initial_gain = 1.0;
+  auto state = enhancement::lstm_mask_random_state(c, 3);
+  for (auto& v : state.at("output.weight").data) v = 0.0f;
+  const auto w = weights_of(c, state, "unit_gains.safetensors");
+  const auto t = noise(3000, 8), q = noise(3000, 9);
+  const auto y = run_chunks(w, t, q, {250});
+  const auto lat = static_cast<size_t>(c.latency());
+  for (size_t i = lat; i < y.size(); ++i) ASSERT_NEAR(y[i], t[i - lat] + q[i - lat], 1e-5) << i;
+  // dry 1 keeps the target beam alone: the interference's gain goes to zero.
+  const auto d = run_chunks(w, t, q, {250}, 1.0f);
+  for (size_t i = lat; i < d.size(); ++i) ASSERT_NEAR(d[i], t[i - lat], 1e-5) << i;
+}
+
 TEST(LstmMask, BadWeightFilesAreRefusedWithTheKeyNamed) {
   auto c = small();
   auto meta = c.to_metadata();
@@ -156,4 +182,24 @@ TEST(LstmMask, BadWeightFilesAreRefusedWithTheKeyNamed) {
   auto s2 = state;
   s2.erase("output.bias");
   refuse(meta, s2, "output.bias");
+  auto m6 = meta;
+  m6["gains"] = "2";
+  refuse(m6, state, "gains: 2 needs the interference input");
+  auto m7 = meta;
+  m7["gains"] = "3";
+  refuse(m7, state, "gains: must be 1");
+  // A two-gain header over one gain's tensors: the output's shape is named.
+  auto mix = small(2);
+  auto m8 = mix.to_metadata();
+  m8["gains"] = "2";
+  refuse(m8, enhancement::lstm_mask_random_state(mix, 1), "expected (130)");
+}
+
+TEST(LstmMask, FilesFromBeforeTheGainsKeyHaveOneGain) {
+  const auto c = small(2);
+  auto meta = c.to_metadata();
+  meta.erase("gains");
+  const auto p = scratch("old.safetensors");
+  nn::write_safetensors(p, enhancement::lstm_mask_random_state(c, 1), meta);
+  EXPECT_EQ(LstmMaskWeights::load(nn::SafeTensors::load(p)).config.gains, 1);
 }

@@ -160,6 +160,13 @@ nlohmann::json evaluate_oracle_gain(const std::vector<TrainingExample>& set, dou
   return r;
 }
 
+nlohmann::json evaluate_reference_mic(const std::vector<TrainingExample>& set) {
+  if (set.empty()) throw std::invalid_argument("no examples to evaluate on");
+  auto r = score_examples(set, [](const TrainingExample& ex) { return ex.reference_mic; });
+  r["model"] = "mic 0, unprocessed";
+  return r;
+}
+
 nlohmann::json evaluate_enhancer(const EnhancerEvaluationOptions& o, const std::vector<TrainingExample>& set) {
   if (set.empty()) throw std::invalid_argument("no examples to evaluate on");
   BlockEnhancer e(o.model, o.block, o.streaming);

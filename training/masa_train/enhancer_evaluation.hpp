@@ -29,6 +29,10 @@ nlohmann::json evaluate_enhancer(const EnhancerEvaluationOptions& options, const
 // Same result layout as evaluate_enhancer (model = "oracle gain ≤ max_gain").
 nlohmann::json evaluate_oracle_gain(const std::vector<TrainingExample>& set, double max_gain);
 
+// Mic 0 unprocessed, scored as if it were the enhancer's output: what the beam costs or gives
+// against the metric's reference (the target's image at mic 0). Same result layout.
+nlohmann::json evaluate_reference_mic(const std::vector<TrainingExample>& set);
+
 // The engine's enhancement of one example, in chunks of block samples (empty interference for
 // mono models), aligned with the input. streaming: Demucs models as the agents run them by
 // default (state carried across chunks); false: independent blocks, as the reference.

@@ -170,6 +170,10 @@ struct EnhancerArgs {
     app.add_option("--n-fft", o.mask.n_fft, "lstmmask: frame length (hop = half)")->capture_default_str();
     app.add_option("--mask-hidden", o.mask.hidden, "lstmmask: LSTM width")->capture_default_str();
     app.add_option("--mask-layers", o.mask.layers, "lstmmask: LSTM layers")->capture_default_str();
+    app.add_option("--mask-gains", o.mask.gains,
+                   "lstmmaskmix: 1 = a gain on the target beam, 2 = gains on target and interference beams")
+        ->capture_default_str();
+    app.add_option("--max-gain", o.mask.max_gain, "lstmmask: gains lie in [0, max-gain]")->capture_default_str();
     scene.add(app);
   }
 };
@@ -358,6 +362,9 @@ int main(int argc, char** argv) {
                    "instead of --model's output, score the oracle STFT gain min(|clean|/|beam|, G) (the ceiling of "
                    "any gain model)")
       ->capture_default_str();
+  bool eval_reference_mic = false;
+  eval->add_flag("--reference-mic", eval_reference_mic,
+                 "instead of --model's output, score mic 0 unprocessed (what the beam costs against the reference)");
   eval_scene.duration_s = 10.0;
   eval_scene.add(*eval);
 
@@ -431,7 +438,9 @@ int main(int argc, char** argv) {
       // Stream 4: evaluation scenes never overlap the training (1) or validation (2) streams.
       const auto set = render_examples(examples, eval_seed, 4, eval_scenes, 2, providers());
       const auto result =
-          oracle_gain > 0 ? evaluate_oracle_gain(set, oracle_gain) : evaluate_enhancer({model, eval_block, eval_dry, !eval_blocks}, set);
+          eval_reference_mic ? evaluate_reference_mic(set)
+          : oracle_gain > 0  ? evaluate_oracle_gain(set, oracle_gain)
+                             : evaluate_enhancer({model, eval_block, eval_dry, !eval_blocks}, set);
       const auto& m = result.at("mean");
       std::printf("%s on %zu scenes (%s): SI-SDR %.2f -> %.2f dB (%+.2f), STOI %.3f -> %.3f (%+.3f)\n",
                   result.at("model").get<std::string>().c_str(),

@@ -20,12 +20,13 @@ std::vector<float> signal(size_t n, uint32_t seed) {
 }  // namespace
 
 TEST(LstmMaskParity, EngineStreamingEqualsTheTorchModel) {
-  for (int inputs : {1, 2}) {
+  for (const auto& [inputs, gains] : {std::pair{1, 1}, std::pair{2, 1}, std::pair{2, 2}}) {
     enhancement::LstmMaskConfig c;
     c.n_fft = 512;
     c.hidden = 48;
     c.layers = 2;
     c.inputs = inputs;
+    c.gains = gains;  // 2: the interference's gains too
     c.max_gain = 4.0;  // gains above 1 too
     c.initial_gain = 2.0;
     const auto state = enhancement::lstm_mask_random_state(c, 11);
@@ -40,7 +41,7 @@ TEST(LstmMaskParity, EngineStreamingEqualsTheTorchModel) {
     const auto y_t = (inputs == 2 ? model->forward(tensor(m), tensor(q)) : model->forward(tensor(m))).contiguous();
     ASSERT_EQ(y_t.size(2), static_cast<int64_t>(n));
 
-    const auto path = std::filesystem::temp_directory_path() / ("masa_lstm_mask_parity_" + std::to_string(inputs) + ".safetensors");
+    const auto path = std::filesystem::temp_directory_path() / ("masa_lstm_mask_parity_" + std::to_string(inputs) + std::to_string(gains) + ".safetensors");
     nn::write_safetensors(path, model->state(), c.to_metadata());
     const auto w = enhancement::LstmMaskWeights::load(nn::SafeTensors::load(path));
     enhancement::LstmMask engine;
@@ -62,6 +63,6 @@ TEST(LstmMaskParity, EngineStreamingEqualsTheTorchModel) {
       peak = std::max(peak, static_cast<double>(std::abs(yt[i])));
     }
     EXPECT_GT(peak, 0.01) << inputs;
-    EXPECT_LT(max_err, 1e-4 * std::max(1.0, peak)) << "inputs " << inputs;
+    EXPECT_LT(max_err, 1e-4 * std::max(1.0, peak)) << "inputs " << inputs << ", gains " << gains;
   }
 }

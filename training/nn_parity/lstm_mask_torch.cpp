@@ -14,7 +14,7 @@ LstmMaskTorchImpl::LstmMaskTorchImpl(const enhancement::LstmMaskConfig& c) : cfg
   lstm = register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(cfg.hidden, cfg.hidden)
                                                      .num_layers(cfg.layers)
                                                      .batch_first(true)));
-  output = register_module("output", torch::nn::Linear(cfg.hidden, cfg.bins()));
+  output = register_module("output", torch::nn::Linear(cfg.hidden, cfg.gains * cfg.bins()));
   load_state(enhancement::lstm_mask_random_state(cfg, 1));
 }
 
@@ -51,14 +51,17 @@ torch::Tensor LstmMaskTorchImpl::forward(const torch::Tensor& m_in, const torch:
     mean = torch::stack(ms, 1).unsqueeze(-1);  // (B, K+1, 1)
   }
   feat = feat - mean;
+  torch::Tensor Q;
   if (cfg.inputs == 2) {
-    const auto Q = torch::fft::rfft(frames_of(flat(q_in)) * window, n, -1);
+    Q = torch::fft::rfft(frames_of(flat(q_in)) * window, n, -1);
     feat = torch::cat({feat, logpow(Q) - mean}, -1);
   }
   auto h = torch::relu(input->forward(feat));
   h = std::get<0>(lstm->forward(h));
-  const auto gains = cfg.max_gain * torch::sigmoid(output->forward(h));  // (B, K+1, bins)
-  const auto y_frames = torch::fft::irfft(X * gains, n, -1) * window;  // (B, K+1, n)
+  const auto gains = cfg.max_gain * torch::sigmoid(output->forward(h));  // (B, K+1, gains·bins)
+  auto Y = cfg.gains == 2 ? X * gains.narrow(-1, 0, cfg.bins()) + Q * gains.narrow(-1, cfg.bins(), cfg.bins())
+                          : X * gains;
+  const auto y_frames = torch::fft::irfft(Y, n, -1) * window;  // (B, K+1, n)
   const auto y = F::fold(y_frames.transpose(1, 2),
                          F::FoldFuncOptions({1, padded}, {1, n}).stride({1, hop}))
                      .reshape({B, padded});

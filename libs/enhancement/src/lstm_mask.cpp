@@ -17,6 +17,8 @@ void LstmMaskConfig::validate() const {
   if (hidden < 1 || hidden > 4096) bad("hidden", "must be in [1, 4096]");
   if (layers < 1 || layers > 8) bad("layers", "must be in [1, 8]");
   if (inputs != 1 && inputs != 2) bad("inputs", "must be 1 (lstmmask) or 2 (lstmmaskmix)");
+  if (gains != 1 && gains != 2) bad("gains", "must be 1 (target) or 2 (target and interference)");
+  if (gains == 2 && inputs != 2) bad("gains", "2 needs the interference input (inputs = 2)");
   if (sample_rate < 1000 || sample_rate > 192000) bad("sample_rate", "must be in [1000, 192000]");
   if (!(mean_time_s > 0.0) || !std::isfinite(mean_time_s)) bad("mean_time_s", "must be a positive number");
   if (!(max_gain >= 1.0 && max_gain <= 1000.0)) bad("max_gain", "must be in [1, 1000]");
@@ -47,6 +49,7 @@ std::map<std::string, std::string> LstmMaskConfig::to_metadata() const {
           {"hidden", std::to_string(hidden)},
           {"layers", std::to_string(layers)},
           {"inputs", std::to_string(inputs)},
+          {"gains", std::to_string(gains)},
           {"sample_rate", std::to_string(sample_rate)},
           {"mean_time_s", num(mean_time_s)},
           {"max_gain", num(max_gain)},
@@ -61,6 +64,7 @@ LstmMaskConfig LstmMaskConfig::from_metadata(const nn::SafeTensors& st) {
   c.hidden = integer("hidden");
   c.layers = integer("layers");
   c.inputs = integer("inputs");
+  if (st.metadata().count("gains")) c.gains = integer("gains");  // files from before it: one gain
   c.sample_rate = integer("sample_rate");
   c.mean_time_s = real("mean_time_s");
   c.max_gain = real("max_gain");
@@ -84,7 +88,7 @@ LstmMaskWeights LstmMaskWeights::load(const nn::SafeTensors& st) {
   const auto& c = w.config;
   w.input = nn::Linear::load(st, "input", c.inputs * c.bins(), c.hidden);
   w.lstm = nn::Lstm::load(st, "lstm", c.hidden, c.hidden, c.layers, false);
-  w.output = nn::Linear::load(st, "output", c.hidden, c.bins());
+  w.output = nn::Linear::load(st, "output", c.hidden, c.gains * c.bins());
   return w;
 }
 
@@ -113,8 +117,8 @@ std::map<std::string, nn::Tensor> lstm_mask_random_state(const LstmMaskConfig& c
     make("lstm.bias_ih_l" + k, {g}, lb);
     make("lstm.bias_hh_l" + k, {g}, lb);
   }
-  make("output.weight", {c.bins(), h}, lb);
-  make("output.bias", {c.bins()}, 0.0);
+  make("output.weight", {c.gains * c.bins(), h}, lb);
+  make("output.bias", {c.gains * c.bins()}, 0.0);
   for (auto& v : out.at("output.bias").data) v = static_cast<float>(c.initial_bias());
   return out;
 }
@@ -145,8 +149,9 @@ void LstmMask::configure(const LstmMaskWeights& w, int max_chunk) {
   features_.assign(static_cast<size_t>(c.inputs) * bins, 0.0f);
   hidden_in_.assign(static_cast<size_t>(c.hidden), 0.0f);
   hidden_out_.assign(static_cast<size_t>(c.hidden), 0.0f);
-  gains_.assign(bins, 0.0f);
+  gains_.assign(static_cast<size_t>(c.gains) * bins, 0.0f);
   spec_t_.assign(bins, {});
+  spec_i_.assign(c.gains == 2 ? bins : 0, {});
   ola_.assign(n, 0.0f);
   // Output ring: latency() samples of lead plus one hop produced at a time.
   ready_.assign(static_cast<size_t>(c.latency() + c.hop() + 1), 0.0f);
@@ -215,7 +220,10 @@ void LstmMask::run_frame(float dry) {
   if (c.inputs == 2) {
     for (int k = 0; k < n; ++k) t[k] = frame_i_[static_cast<size_t>(k)] * window_[static_cast<size_t>(k)];
     fft_->forward();
-    for (int b = 0; b < bins; ++b) features_[static_cast<size_t>(bins + b)] = std::log(std::norm(f[b]) + kLstmMaskLogFloor);
+    for (int b = 0; b < bins; ++b) {
+      features_[static_cast<size_t>(bins + b)] = std::log(std::norm(f[b]) + kLstmMaskLogFloor);
+      if (c.gains == 2) spec_i_[static_cast<size_t>(b)] = f[b];
+    }
   }
   const auto m = static_cast<float>(mean_);
   for (auto& v : features_) v -= m;
@@ -230,6 +238,12 @@ void LstmMask::run_frame(float dry) {
   for (int b = 0; b < bins; ++b) {
     const float g = dry + (1.0f - dry) * max_gain * nn::sigmoid(gains_[static_cast<size_t>(b)]);
     y[b] = g * spec_t_[static_cast<size_t>(b)];
+  }
+  if (c.gains == 2) {
+    for (int b = 0; b < bins; ++b) {
+      const float g = (1.0f - dry) * max_gain * nn::sigmoid(gains_[static_cast<size_t>(bins + b)]);
+      y[b] += g * spec_i_[static_cast<size_t>(b)];
+    }
   }
   fft_->inverse();
   const float scale = 1.0f / static_cast<float>(n);

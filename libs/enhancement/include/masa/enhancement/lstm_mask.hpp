@@ -13,7 +13,11 @@
 //
 // The Mix variant (inputs = 2) also reads the beamformer's interference estimate: its log
 // spectrum (normalised by the target's running mean, so their level difference stays visible)
-// is concatenated to the target's. The gain still applies to the target beam only.
+// is concatenated to the target's. With gains = 1 the gain applies to the target beam only; with
+// gains = 2 the model gives a second gain per bin for the interference estimate and the output is
+// g_t·T + g_i·I. With the phase-mask beamformer's complement rule T + I is mic 0's spectrum, so
+// such a model can give back what the phase test took from the target (its reverberation, bins
+// where noise spoilt the test) as well as take away what the beam let through.
 //
 // Weights (LstmMaskWeights) are immutable and shareable; an LstmMask holds one stream's state:
 // configure() allocates, reset() restarts the stream, process() allocates nothing.
@@ -38,6 +42,7 @@ struct LstmMaskConfig {
   int hidden = 192;
   int layers = 2;
   int inputs = 1;  // 1: target beam; 2: target and interference beams (lstmmaskmix)
+  int gains = 1;   // 1: a gain on the target; 2 (inputs = 2 only): gains on target and interference
   int sample_rate = 16000;
   double mean_time_s = 1.0;  // time constant of the running mean of the log power
   double max_gain = 10.0;          // gains lie in [0, max_gain]
@@ -60,7 +65,7 @@ struct LstmMaskConfig {
 };
 
 // Tensor names (PyTorch's): input.weight/bias (hidden × inputs·bins), lstm.weight_ih_l{k}…,
-// output.weight/bias (bins × hidden).
+// output.weight/bias (gains·bins × hidden; the target's gains first).
 struct LstmMaskWeights {
   LstmMaskConfig config;
   nn::Linear input;
@@ -89,7 +94,8 @@ class LstmMask {
   void reset();
   // target (and, for inputs = 2, interference) → out, n samples each (n ≤ max_chunk, any n):
   // out[i] is the enhanced input sample i − latency() of the stream (zeros before the stream's
-  // start). dry ∈ [0, 1] mixes the delayed input back in: gain' = dry + (1 − dry)·gain.
+  // start). dry ∈ [0, 1] mixes the delayed target beam back in: gain' = dry + (1 − dry)·gain
+  // (with gains = 2 the interference's gain becomes (1 − dry)·gain).
   void process(std::span<const float> target, std::span<const float> interference, std::span<float> out,
                float dry = 0.0f);
   const LstmMaskConfig& config() const;
@@ -101,7 +107,7 @@ class LstmMask {
   nn::Gemm gemm_;
   nn::LstmState lstm_;
   std::vector<float> window_, frame_t_, frame_i_, features_, hidden_in_, hidden_out_, gains_, ola_, ready_;
-  std::vector<std::complex<float>> spec_t_;
+  std::vector<std::complex<float>> spec_t_, spec_i_;
   int fill_ = 0;          // samples of the current hop gathered
   int ready_count_ = 0;   // output samples waiting in ready_
   int ready_pos_ = 0;
