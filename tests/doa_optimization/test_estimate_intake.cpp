@@ -32,7 +32,8 @@ TEST(EstimateIntake, FirstTakesTheMostConfidentWhenInFront) {
 }
 
 TEST(EstimateIntake, TrackingTakesTheNearestIfCloseAndConfident) {
-  const IntakeParams p;
+  IntakeParams p;
+  p.min_confidence = 4.0;  // the reference's gate
   const std::array<float, 3> doas = {-60, 22, 5};
   const std::array<float, 3> confs = {9, 9, 4};
   auto r = pick_tracking_estimate(doas, confs, 10.0, p);
@@ -46,6 +47,14 @@ TEST(EstimateIntake, TrackingTakesTheNearestIfCloseAndConfident) {
   const std::array<float, 1> c = {9};
   EXPECT_FALSE(pick_tracking_estimate(far, c, 10.0, p).theta);
   EXPECT_TRUE(pick_tracking_estimate(far, c, 10.5, p).theta);
+}
+
+TEST(EstimateIntake, NoConfidenceGateByDefault) {
+  // soundloc's confidence is a cluster size, never below its min_cluster_size: the gate is upstream.
+  const IntakeParams p;
+  const std::array<float, 1> doas = {12};
+  const std::array<float, 1> low = {1};
+  ASSERT_TRUE(pick_tracking_estimate(doas, low, 10.0, p).theta);
 }
 
 TEST(EstimateIntake, DistancesAreCircular) {

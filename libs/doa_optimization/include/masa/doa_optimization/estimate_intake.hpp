@@ -9,7 +9,10 @@ namespace masa::doaopt {
 struct IntakeParams {
   double first_max_abs_deg = 60.0;  // the first DOA must lie in front: |θ| < 60°
   double max_jump_deg = 15.0;       // later ones within 15° of the current DOA …
-  double min_confidence = 4.0;      // … and with a confidence of at least 4
+  // … and with at least this confidence. The reference gates at 4, but our soundloc's confidence
+  // is its cluster size and a cluster exists only with min_cluster_size (5) members, so that
+  // gate could never reject: off by default (the check is upstream); set it to demand more.
+  double min_confidence = 0.0;
 };
 
 // What one message yielded. Entries with a non-finite DOA or confidence are skipped and counted.
