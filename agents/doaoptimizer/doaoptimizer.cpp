@@ -48,6 +48,10 @@ class DoaOptimizerAgent : public rt::Agent {
         .range(1, 1000);
     d.param("history_length", &p_.optimizer.history_length, "length of θ_hist: warm-up windows after a reset, and the σ_hist window")
         .range(2, 100);
+    d.param("warmup_windows", &p_.optimizer.warmup_windows,
+            "windows after a start or reset before a quality counts as a best; 0 = history_length (the paper), "
+            "8 = the reference's current code")
+        .range(0, 1000);
     d.param("keep_best_quality", &p_.optimizer.keep_best_quality_on_reset,
             "after a reset keep Q_best (the paper's listing read literally) instead of forgetting it (reference code)");
     d.param("best_is_measured", &p_.optimizer.best_is_measured_theta,

@@ -96,6 +96,27 @@ TEST(DoaOptimizer, RemembersBestAfterTheHistoryFillsAndResetsAfterINcmWindows) {
   EXPECT_NEAR(opt.state().q_best, 0.40, 1e-12);
 }
 
+TEST(DoaOptimizer, WarmupWindowsDelayTheFirstBestWithoutChangingTheHistory) {
+  OptimizerParams p = stoi_params();
+  p.warmup_windows = 8;  // the reference's current code
+  DoaOptimizer opt;
+  opt.configure(p);
+  opt.start(12.0);  // i_calc = 1
+  for (int k = 0; k < 6; ++k) opt.update(0.80);
+  EXPECT_EQ(opt.state().i_calc, 7);
+  EXPECT_FALSE(opt.state().theta_best);  // the paper's 5 would have evaluated two windows ago
+  const double theta_at_best = opt.update(0.85);
+  ASSERT_TRUE(opt.state().theta_best);
+  EXPECT_DOUBLE_EQ(*opt.state().theta_best, theta_at_best);
+  // After a reset the warm-up is 8 again.
+  for (int k = 0; k < 10; ++k) opt.update(0.70);
+  EXPECT_EQ(opt.state().resets, 1);
+  for (int k = 0; k < 7; ++k) opt.update(0.70);
+  EXPECT_FALSE(opt.state().theta_best);
+  opt.update(0.70);
+  EXPECT_TRUE(opt.state().theta_best);
+}
+
 TEST(DoaOptimizer, LiteralReadingKeepsTheBestQualityAcrossResets) {
   OptimizerParams p = stoi_params();
   p.keep_best_quality_on_reset = true;
@@ -456,4 +477,12 @@ TEST(DoaOptimizer, BadParametersAreRejectedByName) {
   p = OptimizerParams{};
   p.beta_v = 1.0;
   EXPECT_THROW(opt.configure(p), std::invalid_argument);
+  p = OptimizerParams{};
+  p.warmup_windows = -1;
+  try {
+    opt.configure(p);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("warmup_windows"), std::string::npos) << e.what();
+  }
 }

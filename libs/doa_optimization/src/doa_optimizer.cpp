@@ -24,6 +24,7 @@ std::string OptimizerParams::validate() const {
   if (!(beta_v >= 0.0 && beta_v < 1.0)) return "beta_v must be in [0, 1)";
   if (!finite_pos(epsilon)) return "epsilon must be a positive number";
   if (history_length < 2 || history_length > 1000) return "history_length must be in [2, 1000]";
+  if (warmup_windows < 0 || warmup_windows > 1000) return "warmup_windows must be in [0, 1000] (0 = history_length)";
   if (reset_windows < 1) return "reset_windows must be at least 1";
   if (estimate_history_length < 2 || estimate_history_length > 1000) return "estimate_history_length must be in [2, 1000]";
   if (bored_windows < 0) return "bored_windows must not be negative";
@@ -102,8 +103,9 @@ void DoaOptimizer::loop_top() {
   // shift θ_hist one position; θ_hist[0] ← θ_c (here: the back is the newest).
   push_back_shift(hist_, hist_n_, s_.theta_c);
   if (s_.alg1_active) {
-    s_.i_calc = std::min(s_.i_calc + 1, p_.history_length);
-    if (s_.i_calc >= p_.history_length) {
+    const int warmup = p_.warmup_windows > 0 ? p_.warmup_windows : p_.history_length;
+    s_.i_calc = std::min(s_.i_calc + 1, warmup);
+    if (s_.i_calc >= warmup) {
       if (!s_.q_best_set || s_.q_c < s_.q_best) {
         s_.q_best = s_.q_c;
         s_.q_best_set = true;

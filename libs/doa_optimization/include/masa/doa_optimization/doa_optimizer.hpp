@@ -28,6 +28,9 @@ struct OptimizerParams {
   double beta_v = 0.999; // variance factor
   double epsilon = 1e-8;
   int history_length = 5;  // length(θ_hist)
+  // Windows after a start or reset before Q is compared with Q_best (i_calc's limit). 0 = the
+  // paper's length(θ_hist); the reference's current code waits 8 (its own past-DOA history).
+  int warmup_windows = 0;
   int reset_windows = 10;  // i_ncm: windows without improvement before the reset (paper: 10; code: 8)
   bool opt_correction = true;  // best/reset bookkeeping of Algorithm 1 active from the start
   bool merge = true;           // Algorithm 2 on
