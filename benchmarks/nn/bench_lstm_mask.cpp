@@ -11,9 +11,10 @@ using namespace masa;
 namespace {
 constexpr int kChunk = 1024;
 
-void lstm_mask(benchmark::State& state, int inputs, int hidden, int layers) {
+void lstm_mask(benchmark::State& state, int inputs, int hidden, int layers, int gains = 1) {
   enhancement::LstmMaskConfig c;
   c.inputs = inputs;
+  c.gains = gains;
   c.hidden = hidden;
   c.layers = layers;
   nn::SafeTensors st;
@@ -39,7 +40,9 @@ void lstm_mask(benchmark::State& state, int inputs, int hidden, int layers) {
 
 static void BM_LstmMask_H192_L2(benchmark::State& s) { lstm_mask(s, 1, 192, 2); }
 static void BM_LstmMaskMix_H192_L2(benchmark::State& s) { lstm_mask(s, 2, 192, 2); }
+static void BM_LstmMaskMix2Gains_H192_L2(benchmark::State& s) { lstm_mask(s, 2, 192, 2, 2); }
 static void BM_LstmMask_H256_L2(benchmark::State& s) { lstm_mask(s, 1, 256, 2); }
 BENCHMARK(BM_LstmMask_H192_L2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_LstmMaskMix_H192_L2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_LstmMaskMix2Gains_H192_L2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_LstmMask_H256_L2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
