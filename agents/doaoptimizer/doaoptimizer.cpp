@@ -44,6 +44,10 @@ class DoaOptimizerAgent : public rt::Agent {
             "(set it to the beamformer's initial_doa); 1000 = publish nothing while waiting")
         .unit("deg")
         .range(-180.0, kUnsetDoa);
+    d.param("min_confidence", &p_.intake.min_confidence,
+            "least confidence of a later θ_est entry (the reference: 4); 0 = none: soundloc's confidence is its cluster "
+            "size, never below its min_cluster_size")
+        .range(0.0, 1000.0);
     d.param("reset_windows", &p_.optimizer.reset_windows, "i_ncm: windows without a better quality before resetting to the best DOA")
         .range(1, 1000);
     d.param("history_length", &p_.optimizer.history_length, "length of θ_hist: warm-up windows after a reset, and the σ_hist window")
