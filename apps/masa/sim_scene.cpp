@@ -134,7 +134,7 @@ std::vector<sim::AzimuthKnot> parse_azimuth(const Ctx& c, const YAML::Node& n, c
 sim::SourceSpec parse_source(const Ctx& c, const YAML::Node& n, const std::string& field, size_t index) {
   c.only(n, field,
          {"id", "role", "class", "voice", "azimuth", "distance", "height", "level_db", "pauses", "start_s", "end_s",
-          "seed"});
+          "seed", "honk_s"});
   sim::SourceSpec s;
   s.id = n["id"] ? c.text(n["id"], field + ".id") : "source" + std::to_string(index);
   if (n["role"]) s.role = c.text(n["role"], field + ".role");
@@ -154,6 +154,10 @@ sim::SourceSpec parse_source(const Ctx& c, const YAML::Node& n, const std::strin
   if (n["start_s"]) s.start_s = c.number(n["start_s"], field + ".start_s");
   if (n["end_s"]) s.end_s = c.number(n["end_s"], field + ".end_s");
   if (n["seed"]) s.seed = c.seed(n["seed"], field + ".seed");
+  if (n["honk_s"]) {
+    const auto h = c.range(n["honk_s"], field + ".honk_s");
+    s.honk_s = std::pair{h.first, h.second};
+  }
   if (s.cls == "speech" && s.voice.empty())
     c.fail(n, field + ".voice", "missing: speech needs a voice (en, es, fr, it, ru)");
   return s;
@@ -459,6 +463,7 @@ nlohmann::json scene_truth(const sim::RenderedScene& r) {
     o["distance"] = src.spec.distance;
     o["height"] = src.spec.height;
     o["level_db"] = src.spec.level_db;
+    if (src.spec.honk_s) o["honk_s"] = {src.spec.honk_s->first, src.spec.honk_s->second};
     o["moving"] = src.moving;
     o["azimuth"] = nlohmann::json::array();
     for (const auto& k : src.azimuth) o["azimuth"].push_back({k.t, k.deg});

@@ -86,8 +86,12 @@ TEST(Presets, OthersHoldTheirScenes) {
   EXPECT_TRUE(preset("anechoic").room.anechoic);
   EXPECT_TRUE(find(preset("siren"), "siren") && find(preset("siren"), "siren")->cls == "siren");
   EXPECT_TRUE(find(preset("dogbark"), "dog") && find(preset("dogbark"), "dog")->cls == "dog_bark");
+  const SceneSpec h = preset("horncapture");
+  ASSERT_TRUE(find(h, "horn") && find(h, "horn")->honk_s);
+  EXPECT_EQ(*find(h, "horn")->honk_s, (std::pair{1.0, 4.0}));
+  EXPECT_DOUBLE_EQ(find(h, "horn")->level_db, 6.0);
   // Evaluation presets use the held-out voice only.
-  for (const char* p : {"paper", "anechoic", "moving", "four", "noisy", "siren", "dogbark"})
+  for (const char* p : {"paper", "anechoic", "moving", "four", "noisy", "siren", "dogbark", "horncapture"})
     for (const auto& src : preset(p).sources)
       if (src.cls == "speech") {
         EXPECT_EQ(src.voice, "ru") << p;
@@ -161,6 +165,12 @@ TEST(SpecErrors, AreClearAndNameTheField) {
   expect_spec_error("  - {id: t, class: speech, azimuth: 0, distance: 1}\n",
                     {"bad.yaml:", "sources[0].voice", "missing"});
   expect_spec_error("  - {id: t, class: tuba, azimuth: 0, distance: 1}\n", {"unknown class 'tuba'"});
+  expect_spec_error("  - {id: t, class: siren, honk_s: [1, 2], azimuth: 0, distance: 1}\n",
+                    {"sources[0] 't'", "honk_s: only a car_horn has honks"});
+  expect_spec_error("  - {id: t, class: car_horn, honk_s: [1, 90], azimuth: 0, distance: 1}\n",
+                    {"honk_s: expected [min, max] seconds"});
+  expect_spec_error("  - {id: t, class: car_horn, honk_s: [4, 1], azimuth: 0, distance: 1}\n",
+                    {"sources[0].honk_s", "min <= max"});
   expect_spec_error("  - {id: t, class: speech, voice: ru, azimth: 0, distance: 1}\n", {"azimth", "unknown field"});
   expect_spec_error("  - {id: t, class: speech, voice: ru, azimuth: left, distance: 1}\n",
                     {"sources[0].azimuth", "expected a number"});

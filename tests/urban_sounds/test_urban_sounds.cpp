@@ -12,6 +12,7 @@
 
 using masa::urban::all_classes;
 using masa::urban::synthesize;
+using masa::urban::SynthOptions;
 using masa::urban::UrbanClass;
 using ::testing::HasSubstr;
 
@@ -352,4 +353,43 @@ TEST(UrbanSounds, BadArgumentsAreRejected) {
   EXPECT_THAT(msg(-1.0, 16000), HasSubstr("duration_s must be a finite number >= 0"));
   EXPECT_THAT(msg(INFINITY, 16000), HasSubstr("duration_s"));
   EXPECT_THAT(msg(1.0, 100), HasSubstr("sample_rate must be in [8000, 384000] Hz, got 100"));
+}
+
+TEST(UrbanSounds, SustainedHornHonksLastTheAskedLengths) {
+  SynthOptions o;
+  o.honk_s = std::pair{1.0, 4.0};
+  const auto s = synthesize(UrbanClass::car_horn, 60.0, 16000, 5, o);
+  ASSERT_GE(s.activity.size(), 10u);
+  double on = 0;
+  for (size_t i = 0; i < s.activity.size(); ++i) {
+    const auto [a, b] = s.activity[i];
+    on += b - a;
+    // The honk plus its 40-ms release; the last may be cut by the end of the signal.
+    if (i + 1 < s.activity.size()) {
+      EXPECT_GE(b - a, 1.0) << i;
+      EXPECT_LE(b - a, 4.05) << i;
+      EXPECT_GE(s.activity[i + 1].first - b, 0.25) << i;
+    }
+  }
+  EXPECT_GT(on / 60.0, 0.6);  // mostly sounding, unlike the default's toots
+  // The default horn is unchanged by the option's existence, and the option changes the horn.
+  EXPECT_EQ(synthesize(UrbanClass::car_horn, 5.0, 16000, 5).samples, synthesize(UrbanClass::car_horn, 5.0, 16000, 5, {}).samples);
+  EXPECT_NE(synthesize(UrbanClass::car_horn, 5.0, 16000, 5).samples, synthesize(UrbanClass::car_horn, 5.0, 16000, 5, o).samples);
+}
+
+TEST(UrbanSounds, HonkLengthsAreRefusedForOtherClassesAndOutOfRange) {
+  auto msg = [](UrbanClass c, double a, double b) {
+    SynthOptions o;
+    o.honk_s = std::pair{a, b};
+    try {
+      synthesize(c, 1.0, 16000, 1, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_THAT(msg(UrbanClass::siren, 1, 2), HasSubstr("honk_s applies to car_horn only, not siren"));
+  EXPECT_THAT(msg(UrbanClass::car_horn, 2, 1), HasSubstr("0.05 <= min <= max <= 30"));
+  EXPECT_THAT(msg(UrbanClass::car_horn, 0.01, 1), HasSubstr("0.05 <= min <= max <= 30"));
+  EXPECT_THAT(msg(UrbanClass::car_horn, 1, 40), HasSubstr("0.05 <= min <= max <= 30"));
 }

@@ -58,7 +58,9 @@ sim::SignalProvider make_signal_provider(const SignalOptions& options) {
     }
     const auto c = urban::parse_class(r.cls);
     if (!c) throw std::runtime_error("unknown class '" + r.cls + "' (urban classes: " + urban::class_names() + ")");
-    urban::UrbanSignal u = urban::synthesize(*c, r.duration_s, r.sample_rate, r.seed);
+    urban::SynthOptions so;
+    so.honk_s = r.honk_s;
+    urban::UrbanSignal u = urban::synthesize(*c, r.duration_s, r.sample_rate, r.seed, so);
     return {std::move(u.samples), std::move(u.activity)};
   };
 }

@@ -263,6 +263,9 @@ void validate_scene(const SceneSpec& spec) {
     if (!(s.min_pause_s >= 0 && s.max_pause_s >= s.min_pause_s && s.max_pause_s < 60))
       fail(who + ": pauses: expected 0 <= min <= max < 60 s");
     if (!(s.start_s >= 0 && std::isfinite(s.start_s))) fail(who + ": start_s: expected seconds >= 0");
+    if (s.honk_s && s.cls != "car_horn") fail(who + ": honk_s: only a car_horn has honks (class '" + s.cls + "')");
+    if (s.honk_s && !(s.honk_s->first >= 0.05 && s.honk_s->second <= 30.0 && s.honk_s->first <= s.honk_s->second))
+      fail(who + ": honk_s: expected [min, max] seconds with 0.05 <= min <= max <= 30");
     if (s.end_s != -1.0 && !(s.end_s > s.start_s)) fail(who + ": end_s: expected -1 (the end) or a time after start_s");
     for (double t : check_times(s, spec.duration_s)) {
       const Vec3 p = source_position(spec, s, t);
@@ -342,7 +345,7 @@ RenderedScene render_scene(const SceneSpec& spec, const SignalProvider& provider
     } else {
       if (!provider) throw SceneError(source_name(spec, i) + ": no signal provider for class '" + s.cls + "'");
       SignalRequest req{s.cls,          s.voice,       spec.duration_s, fs,
-                        rs.signal_seed, s.min_pause_s, s.max_pause_s,   spec.speech_subset};
+                        rs.signal_seed, s.min_pause_s, s.max_pause_s,   spec.speech_subset, s.honk_s};
       try {
         sig = provider(req);
       } catch (const SceneError&) {
@@ -519,7 +522,8 @@ RenderedScene render_scene(const SceneSpec& spec, const SignalProvider& provider
                             derived_seed(seed, static_cast<size_t>(k), "babble"),
                             0.05,
                             0.4,
-                            spec.speech_subset};
+                            spec.speech_subset,
+                            std::nullopt};
           SourceSignal sig;
           try {
             sig = provider(req);

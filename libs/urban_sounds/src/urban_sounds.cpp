@@ -60,7 +60,7 @@ struct Partials {
 // (A: 3,4,7,8,9 -> 1224,1632,2856,3264,3672; B: 2..8 -> 996,1494,1992,2490,2989,3487,3985;
 // worst misfit 0.65 %); the horn's resonances keep A's 5th and 6th harmonics weak. Pitch
 // varies by +-0.7 % between seeds, so every peak stays within 2 %.
-Raw car_horn(size_t n, double fs, Rng& rng) {
+Raw car_horn(size_t n, double fs, Rng& rng, const SynthOptions& o) {
   const double duration = static_cast<double>(n) / fs;
   const double pitch = 1.0 + rng.uniform(-0.007, 0.007);
   struct Tone {
@@ -84,7 +84,12 @@ Raw car_horn(size_t n, double fs, Rng& rng) {
   };
   std::vector<Honk> honks;
   double t = first_onset(rng, duration, 0.5);
-  while (t < duration) {
+  while (o.honk_s && t < duration) {
+    const double len = rng.uniform(o.honk_s->first, o.honk_s->second);
+    honks.push_back({t, len});
+    t += len + rng.uniform(0.3, 1.5);
+  }
+  while (!o.honk_s && t < duration) {
     const int count = rng.integer(1, 3);
     for (int h = 0; h < count; ++h) {
       const double len = rng.chance(0.6) ? rng.uniform(0.12, 0.35) : rng.uniform(0.6, 1.6);
@@ -407,19 +412,25 @@ std::vector<UrbanClass> all_classes() {
 
 const char* class_names() { return "car_horn, siren, dog_bark, gun_shot, drilling, engine_idling"; }
 
-UrbanSignal synthesize(UrbanClass c, double duration_s, int sample_rate, uint64_t seed) {
+UrbanSignal synthesize(UrbanClass c, double duration_s, int sample_rate, uint64_t seed, const SynthOptions& options) {
   if (!std::isfinite(duration_s) || duration_s < 0.0) {
     throw std::invalid_argument("urban sounds: duration_s must be a finite number >= 0, got " + std::to_string(duration_s));
   }
   if (sample_rate < 8000 || sample_rate > 384000) {
     throw std::invalid_argument("urban sounds: sample_rate must be in [8000, 384000] Hz, got " + std::to_string(sample_rate));
   }
+  if (options.honk_s) {
+    if (c != UrbanClass::car_horn) throw std::invalid_argument(std::string("urban sounds: honk_s applies to car_horn only, not ") + to_string(c));
+    const auto [a, b] = *options.honk_s;
+    if (!(a >= 0.05 && b <= 30.0 && a <= b))
+      throw std::invalid_argument("urban sounds: honk_s must be [min, max] seconds with 0.05 <= min <= max <= 30");
+  }
   const auto n = static_cast<size_t>(std::llround(duration_s * sample_rate));
   const auto fs = static_cast<double>(sample_rate);
   Rng rng(mix(seed ^ mix(static_cast<uint64_t>(c) + 1)));
   Raw r;
   switch (c) {
-    case UrbanClass::car_horn: r = car_horn(n, fs, rng); break;
+    case UrbanClass::car_horn: r = car_horn(n, fs, rng, options); break;
     case UrbanClass::siren: r = siren(n, fs, rng); break;
     case UrbanClass::dog_bark: r = dog_bark(n, fs, rng); break;
     case UrbanClass::gun_shot: r = gun_shot(n, fs, rng); break;

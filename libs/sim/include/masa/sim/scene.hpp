@@ -60,6 +60,7 @@ struct SignalRequest {
   uint64_t seed = 0;
   double min_pause_s = 0.2, max_pause_s = 0.8;  // speech only
   std::string speech_subset = "all";            // speech only: all, train or validation prompts
+  std::optional<std::pair<double, double>> honk_s;  // car_horn only: honk lengths (s); empty = the class's own
 };
 struct SourceSignal {
   std::vector<float> samples;      // exactly round(duration_s * sample_rate) samples
@@ -80,6 +81,7 @@ struct SourceSpec {
   double start_s = 0.0;          // the source is silent before start_s ...
   double end_s = -1.0;           // ... and from end_s on (-1 = until the end)
   std::optional<uint64_t> seed;  // signal seed; default derived from the scene seed and index
+  std::optional<std::pair<double, double>> honk_s;  // car_horn only: every honk lasts [min, max] s
 };
 
 struct RoomSpec {

@@ -32,8 +32,16 @@ struct UrbanSignal {
   std::vector<std::pair<double, double>> activity;  // [t0, t1] s where the sound is on; sorted, disjoint
 };
 
-// Peak-normalised to 0.5. Throws std::invalid_argument for a negative or non-finite duration
-// or a sample rate outside [8000, 384000] Hz.
-UrbanSignal synthesize(UrbanClass c, double duration_s, int sample_rate, uint64_t seed);
+// Per-scene choices of how a sound behaves, beyond its class. Empty = the class's own habits.
+struct SynthOptions {
+  // car_horn only: every honk lasts a uniform [first, second] seconds, one honk per burst with
+  // 0.3–1.5 s between them (a car alarm, a driver leaning on the horn) instead of the usual
+  // short double and triple toots. Seconds in [0.05, 30], first <= second.
+  std::optional<std::pair<double, double>> honk_s;
+};
+
+// Peak-normalised to 0.5. Throws std::invalid_argument for a negative or non-finite duration,
+// a sample rate outside [8000, 384000] Hz, or options the class does not have or out of range.
+UrbanSignal synthesize(UrbanClass c, double duration_s, int sample_rate, uint64_t seed, const SynthOptions& options = {});
 
 }  // namespace masa::urban
