@@ -22,7 +22,10 @@ struct SoundLocParams {
   double gcc_threshold = 0.1;
   double coherence_deg = 15.0;  // see pair_lags_to_doa.hpp
   DoaFitParams fit;
-  int mask_range_bins = 2;      // ±bins ignored around each /doafrequencies entry
+  // ±bins (of 23.4 Hz) ignored around each /doafrequencies entry. The reference uses 2; 4 also
+  // covers the horn partials the class list misses by 40–60 Hz (pitch spread, weak harmonics
+  // between the listed peaks): docs/results/freqselect.md, the horn-capture table.
+  int mask_range_bins = 4;
   EnergyGateParams gate;
   TrackerParams tracker;
 };
