@@ -57,6 +57,8 @@ enable_testing()
 masa_add_subdirectories(libs)
 add_subdirectory(runtime)
 add_subdirectory(agents)
+# What the masa command's subcommands are made of, one library each (apps/masa only parses options).
+add_subdirectory(scenes)
 add_subdirectory(apps)
 if(MASA_BUILD_TRAINING)
   add_subdirectory(training)

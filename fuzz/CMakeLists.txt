@@ -29,8 +29,9 @@ masa_fuzz_target(array_yaml DEPS masa::runtime)
 masa_fuzz_target(libsvm_model DEPS masa::classification ${MASA_LIBSVM})
 target_include_directories(fuzz_libsvm_model PRIVATE "${MASA_LIBSVM_INCLUDE}")
 masa_fuzz_target(dds_sample DEPS masa::dds)
-# The scene and run-directory readers live in the CLI (objects: both libraries named, as for masa).
-masa_fuzz_target(scene_yaml DEPS masa_cli masa_agents)
+# The scene YAML reader (scenes/); the run-directory reader lives in the CLI (objects: both
+# libraries named, as for masa).
+masa_fuzz_target(scene_yaml DEPS masa::scenes)
 masa_fuzz_target(run_topics DEPS masa_cli masa_agents)
 
 # The smoke run CI does: each library-level target 10 s under libFuzzer from a fresh corpus with

@@ -23,7 +23,7 @@
 #include "paper_comparison.hpp"
 #include "run_report.hpp"
 #include "scene_eval.hpp"
-#include "sim_scene.hpp"
+#include "masa/scenes/sim_scene.hpp"
 
 namespace {
 
@@ -169,8 +169,8 @@ std::function<int()> add_demo(CLI::App& app) {
         announce("scene " + o->scene.string() + " (given)");
         steps.push_back({"scene (given)", 0.0, o->scene.string()});
       } else {
-        const fs::path spec_file = masa::cli::scene_spec_path(o->preset, data);
-        if (!fs::exists(spec_file)) masa::cli::load_scene_spec(o->preset, data);  // throws the sim's message
+        const fs::path spec_file = masa::scenes::scene_spec_path(o->preset, data);
+        if (!fs::exists(spec_file)) masa::scenes::load_scene_spec(o->preset, data);  // throws the sim's message
         scene_dir = o->out / "scene";
         nlohmann::json key = scene_cache_key(spec_file, o->seed);
         if (!o->resimulate && cached_scene_matches(scene_dir, key)) {
@@ -178,7 +178,7 @@ std::function<int()> add_demo(CLI::App& app) {
           steps.push_back({"scene (cached)", seconds_since(t0), scene_dir.string()});
         } else {
           announce("simulating scene " + o->preset + " into " + scene_dir.string());
-          masa::cli::SimRequest req;
+          masa::scenes::SimRequest req;
           req.scene = o->preset;
           req.out = scene_dir;
           req.spec_options.seed = o->seed;
@@ -191,7 +191,7 @@ std::function<int()> add_demo(CLI::App& app) {
             last = pct;
             std::fprintf(stderr, "  sim: %s %d %% (%.1f s)\n", stage.c_str(), pct, seconds_since(t0));
           };
-          masa::cli::simulate_scene(req);
+          masa::scenes::simulate_scene(req);
           key["truth_sha256"] = masa::cli::sha256_file(scene_dir / "truth.json");
           key["mixture_bytes"] = fs::file_size(scene_dir / "mixture.wav");
           std::ofstream(scene_dir / kCacheFile) << key.dump(2) << "\n";

@@ -10,7 +10,7 @@
 #include "command_registry.hpp"
 #include "masa/runtime/agent.hpp"
 #include "offline_run.hpp"
-#include "temp_dirs.hpp"
+#include "masa/scenes/temp_dirs.hpp"
 #include "scene_eval.hpp"
 
 namespace {
@@ -83,11 +83,11 @@ std::function<int()> add_eval(CLI::App& app) {
     // Written beside --out (or a temporary --out) and renamed into place at the end: a failed or
     // interrupted eval leaves an existing --out as it was, and --out may not hold the scene it reads.
     if (!o->out.empty()) {
-      masa::cli::check_destination(o->out, o->overwrite);
-      if (!o->scene.empty()) masa::cli::check_destination_spares(o->out, o->scene, "scene");
+      masa::scenes::check_destination(o->out, o->overwrite);
+      if (!o->scene.empty()) masa::scenes::check_destination_spares(o->out, o->scene, "scene");
     }
     const fs::path dest = o->out.empty() ? fs::temp_directory_path() / ("masa-eval-" + std::to_string(::getpid())) : o->out;
-    masa::cli::TempDirBeside scratch(dest);
+    masa::scenes::TempDirBeside scratch(dest);
     const fs::path work = scratch.path();
     const fs::path scene_dir = o->preset.empty() ? o->scene : simulate_preset(o->preset, work / "scene");
     const auto scene = masa::cli::load_scene(scene_dir);

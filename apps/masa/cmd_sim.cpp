@@ -9,7 +9,7 @@
 #include "command_registry.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
-#include "sim_scene.hpp"
+#include "masa/scenes/sim_scene.hpp"
 
 namespace {
 
@@ -83,7 +83,7 @@ std::function<int()> add_sim(CLI::App& app) {
   return [=] {
     const fs::path data = masa::rt::default_data_dir();
     if (o->list) {
-      for (const auto& n : masa::cli::available_scenes(data)) std::printf("%s\n", n.c_str());
+      for (const auto& n : masa::scenes::available_scenes(data)) std::printf("%s\n", n.c_str());
       return masa::cli::kExitOk;
     }
     if (o->preset.empty() == o->spec.empty()) {
@@ -94,7 +94,7 @@ std::function<int()> add_sim(CLI::App& app) {
       std::fprintf(stderr, "masa sim: --out DIR is required\n");
       return masa::cli::kExitUsage;
     }
-    masa::cli::SimRequest req;
+    masa::scenes::SimRequest req;
     req.scene = o->preset.empty() ? o->spec : o->preset;
     if (!o->spec.empty() && !fs::exists(o->spec)) throw masa::rt::ConfigError(o->spec + ": no such scene spec file");
     req.out = o->out;
@@ -106,7 +106,7 @@ std::function<int()> add_sim(CLI::App& app) {
     req.data_dir = data;
     auto progress = std::make_shared<Progress>(!o->quiet);
     req.progress = [progress](const std::string& stage, double f) { (*progress)(stage, f); };
-    const auto res = masa::cli::simulate_scene(req);
+    const auto res = masa::scenes::simulate_scene(req);
     const auto& t = res.truth;
     if (o->json) {
       std::cout << t.dump(2) << "\n";

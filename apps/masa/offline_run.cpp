@@ -1,13 +1,11 @@
 #include "offline_run.hpp"
 
 #include <openssl/evp.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <random>
 
 #include <spdlog/spdlog.h>
 
@@ -18,7 +16,7 @@
 #include "masa/runtime/run_recorder.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "masa/runtime/topic_type.hpp"
-#include "temp_dirs.hpp"
+#include "masa/scenes/temp_dirs.hpp"
 
 namespace masa::cli {
 
@@ -49,61 +47,6 @@ std::string sha256_file(const fs::path& path) {
 
 audio_io::AudioData load_input(const fs::path& path, const std::function<void(const std::string&)>& notice) {
   return rt::read_offline_input(path, notice);
-}
-
-void check_destination(const fs::path& dest, bool overwrite) {
-  std::error_code ec;
-  if (fs::exists(dest, ec) && !overwrite) {
-    throw rt::ConfigError(dest.string() + ": already exists; choose another --out or pass --overwrite");
-  }
-  if (fs::exists(dest, ec) && !fs::is_directory(dest, ec)) {
-    throw rt::ConfigError(dest.string() + ": exists and is not a directory");
-  }
-}
-
-void check_destination_spares(const fs::path& dest, const fs::path& input, const std::string& what) {
-  std::error_code ec;
-  const fs::path d = fs::weakly_canonical(fs::absolute(dest, ec), ec);
-  const fs::path in = fs::weakly_canonical(fs::absolute(input, ec), ec);
-  // Component-wise prefix: /a/b contains /a/b/c but not /a/bc.
-  auto di = d.begin(), ii = in.begin();
-  for (; di != d.end() && ii != in.end() && *di == *ii; ++di, ++ii) {
-  }
-  const bool inside = di == d.end() || (std::next(di) == d.end() && di->empty());
-  if (inside) {
-    throw rt::ConfigError("--out " + dest.string() + ": contains the " + what + " " + input.string() +
-                          ", which replacing it would delete; choose another --out");
-  }
-}
-
-fs::path make_temp_dir_beside(const fs::path& dest) {
-  fs::path parent = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
-  fs::create_directories(parent);
-  std::random_device rd;
-  for (int i = 0; i < 100; ++i) {
-    // Built piecewise: GCC 12 gives a false -Wrestrict on a chained string concatenation here.
-    std::string name = ".";
-    name.append(dest.filename().string()).append(".partial-").append(std::to_string(::getpid()));
-    name.append("-").append(std::to_string(rd() % 100000));
-    fs::path p = parent / name;
-    std::error_code ec;
-    if (fs::create_directory(p, ec)) return p;
-  }
-  throw rt::ConfigError(parent.string() + ": cannot create a temporary directory");
-}
-
-void commit_directory(const fs::path& tmp, const fs::path& dest, bool overwrite) {
-  std::error_code ec;
-  if (fs::exists(dest, ec)) {
-    if (!overwrite) throw rt::ConfigError(dest.string() + ": already exists");
-    fs::path old = make_temp_dir_beside(dest);
-    fs::remove(old);
-    fs::rename(dest, old);
-    fs::rename(tmp, dest);
-    fs::remove_all(old, ec);
-    return;
-  }
-  fs::rename(tmp, dest);
 }
 
 namespace {
@@ -193,8 +136,8 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   rt::GraphOptions gopt;
   gopt.data_dir = data_dir;
   for (const auto& o : req.overrides) gopt.overrides.push_back(rt::parse_override(o));
-  check_destination(req.out, req.overwrite);
-  check_destination_spares(req.out, req.input, "input");
+  scenes::check_destination(req.out, req.overwrite);
+  scenes::check_destination_spares(req.out, req.input, "input");
 
   // Read as it runs: memory does not grow with the recording (checked and converted block by block).
   rt::OfflineInput input(req.input, [](const std::string& s) { spdlog::warn("{}", s); });
@@ -202,7 +145,7 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   rt::Graph graph = rt::build_graph(set, gopt);
   for (const auto& n : graph.notices) spdlog::info("{}", n);
 
-  TempDirBeside tmp(req.out);
+  scenes::TempDirBeside tmp(req.out);
   const auto wall0 = std::chrono::steady_clock::now();
   rt::OfflineExecutor exec(graph, [](const std::string& s) { spdlog::warn("{}", s); });
   rt::RunRecorder recorder(tmp.path(), graph);

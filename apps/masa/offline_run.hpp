@@ -45,15 +45,4 @@ std::vector<MissingModelFile> missing_model_files(const std::string& set, const 
 // Hex SHA-256 of a file's bytes.
 std::string sha256_file(const std::filesystem::path& path);
 
-// Replaces `dest` by the completed directory `tmp` (refusing when dest exists unless overwrite).
-void commit_directory(const std::filesystem::path& tmp, const std::filesystem::path& dest, bool overwrite);
-// A fresh temporary directory beside `dest` (same filesystem, so the final rename is atomic).
-std::filesystem::path make_temp_dir_beside(const std::filesystem::path& dest);
-// Fails early when dest exists and may not be replaced.
-void check_destination(const std::filesystem::path& dest, bool overwrite);
-// Refuses (ConfigError) an output directory that is, or contains, an input: replacing it would
-// delete the input ("--out" names the option in the message, `what` the input).
-void check_destination_spares(const std::filesystem::path& dest, const std::filesystem::path& input,
-                              const std::string& what);
-
 }  // namespace masa::cli

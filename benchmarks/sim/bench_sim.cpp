@@ -10,7 +10,7 @@
 #include "masa/sim/noise.hpp"
 #include "masa/sim/rt60_fit.hpp"
 #include "masa/sim/scene.hpp"
-#include "sim_scene.hpp"
+#include "masa/scenes/sim_scene.hpp"
 
 namespace {
 
@@ -27,15 +27,15 @@ void scene_to_disk(benchmark::State& state, const std::string& preset, bool writ
   for (auto _ : state) {
     fs::remove_all(out);
     if (write) {
-      cli::SimRequest req;
+      scenes::SimRequest req;
       req.scene = preset;
       req.out = out;
       req.data_dir = kData;
-      const auto res = cli::simulate_scene(req);
+      const auto res = scenes::simulate_scene(req);
       seconds = res.truth["duration_s"].get<double>();
     } else {
-      const sim::SceneSpec spec = cli::load_scene_spec(preset, kData);
-      const auto scene = sim::render_scene(spec, cli::make_signal_provider({}));
+      const sim::SceneSpec spec = scenes::load_scene_spec(preset, kData);
+      const auto scene = sim::render_scene(spec, scenes::make_signal_provider({}));
       seconds = scene.duration_s();
       benchmark::DoNotOptimize(scene.mixture.data());
     }
@@ -56,11 +56,11 @@ BENCHMARK(BM_NoisyToDisk)->Unit(benchmark::kSecond)->Iterations(2);
 // The paper scene simulated as 120 s straight (no repetition), speech only for the signals'
 // sake: how the cost grows with length.
 void BM_Paper120sStraight(benchmark::State& state) {
-  sim::SceneSpec spec = cli::load_scene_spec("paper", kData);
+  sim::SceneSpec spec = scenes::load_scene_spec("paper", kData);
   spec.duration_s = 120.0;
   spec.repeat = 1;
   for (auto _ : state) {
-    const auto scene = sim::render_scene(spec, cli::make_signal_provider({}));
+    const auto scene = sim::render_scene(spec, scenes::make_signal_provider({}));
     benchmark::DoNotOptimize(scene.mixture.data());
   }
 }

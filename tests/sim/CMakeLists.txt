@@ -4,10 +4,10 @@ masa_test(test_sim_unit
   TIMEOUT 600
   LABELS unit)
 
-# Presets, spec parsing and the `masa sim` command (in-process parser, the binary for runs).
+# Presets, spec parsing (libraries: scenes/) and the `masa sim` command (the binary, for runs).
 masa_test(test_sim_cli
   SOURCES test_sim_cli.cpp
-  DEPS masa_cli masa_agents masa::dsp
+  DEPS masa::scenes masa::sim masa::runtime masa::audio_io masa::dsp nlohmann_json::nlohmann_json
   TIMEOUT 900
   LABELS integration)
 target_compile_definitions(test_sim_cli PRIVATE MASA_BINARY="$<TARGET_FILE:masa>")

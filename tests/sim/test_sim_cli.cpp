@@ -15,7 +15,7 @@
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/sim/scene.hpp"
-#include "sim_scene.hpp"
+#include "masa/scenes/sim_scene.hpp"
 #include "sim_test_support.hpp"
 
 namespace masa::sim {
@@ -27,10 +27,10 @@ using testing::gcc_phat_delay;
 
 const fs::path kData = MASA_SOURCE_DIR;
 
-SceneSpec preset(const std::string& name) { return cli::load_scene_spec(name, kData); }
+SceneSpec preset(const std::string& name) { return scenes::load_scene_spec(name, kData); }
 
 TEST(Presets, AllParseAndValidate) {
-  const auto names = cli::available_scenes(kData);
+  const auto names = scenes::available_scenes(kData);
   for (const char* want : {"paper", "anechoic", "moving", "four", "noisy", "siren", "dogbark", "random"})
     EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
   for (const auto& n : names) {
@@ -95,17 +95,17 @@ TEST(Presets, OthersHoldTheirScenes) {
 }
 
 TEST(Presets, RandomFollowsSeedAndVoices) {
-  const SceneSpec a = cli::load_scene_spec("random", kData, {.seed = 4, .voices = {}});
-  const SceneSpec b = cli::load_scene_spec("random", kData, {.seed = 4, .voices = {}});
-  const SceneSpec c = cli::load_scene_spec("random", kData, {.seed = 5, .voices = {}});
+  const SceneSpec a = scenes::load_scene_spec("random", kData, {.seed = 4, .voices = {}});
+  const SceneSpec b = scenes::load_scene_spec("random", kData, {.seed = 4, .voices = {}});
+  const SceneSpec c = scenes::load_scene_spec("random", kData, {.seed = 5, .voices = {}});
   EXPECT_EQ(a.room.size, b.room.size);
   EXPECT_NE(a.room.size, c.room.size);
   for (uint64_t seed = 1; seed < 40; ++seed) {
-    for (const auto& src : cli::load_scene_spec("random", kData, {.seed = seed, .voices = {"it", "es"}}).sources)
+    for (const auto& src : scenes::load_scene_spec("random", kData, {.seed = seed, .voices = {"it", "es"}}).sources)
       if (src.cls == "speech") {
         EXPECT_TRUE(src.voice == "it" || src.voice == "es");
       }
-    for (const auto& src : cli::load_scene_spec("random", kData, {.seed = seed, .voices = {}}).sources)
+    for (const auto& src : scenes::load_scene_spec("random", kData, {.seed = seed, .voices = {}}).sources)
       if (src.cls == "speech") {
         EXPECT_NE(src.voice, "ru");
       }
@@ -146,7 +146,7 @@ sources:
 void expect_spec_error(const std::string& sources, const std::vector<std::string>& parts,
                        const std::string& base = kBase) {
   try {
-    cli::parse_scene_spec(base + sources, "bad.yaml", kData);
+    scenes::parse_scene_spec(base + sources, "bad.yaml", kData);
     ADD_FAILURE() << "expected an error for:\n" << sources;
   } catch (const rt::ConfigError& e) {
     for (const auto& part : parts) EXPECT_THAT_TEXT(e.what(), part);
@@ -186,7 +186,7 @@ sources:
       "  - {id: t, class: speech, voice: ru, azimuth: 0, distance: 1}\n", {"array", "unknown array 'nosuch'"},
       "array: nosuch\nduration_s: 2\narray_position: [2, 2, 1]\nroom: {size: [5, 4, 3], rt60: 0.3}\nsources:\n");
   try {
-    cli::load_scene_spec("nosuch", kData);
+    scenes::load_scene_spec("nosuch", kData);
     ADD_FAILURE();
   } catch (const rt::ConfigError& e) {
     EXPECT_THAT_TEXT(e.what(), "unknown scene 'nosuch'");

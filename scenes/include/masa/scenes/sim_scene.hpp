@@ -15,7 +15,7 @@
 #include "masa/scene_signals/signal_provider.hpp"
 #include "masa/sim/scene.hpp"
 
-namespace masa::cli {
+namespace masa::scenes {
 
 struct SceneSpecOptions {
   std::optional<uint64_t> seed;     // replaces the file's seed
@@ -62,4 +62,4 @@ struct SimResult {
 // when complete.
 SimResult simulate_scene(const SimRequest& request);
 
-}  // namespace masa::cli
+}  // namespace masa::scenes

@@ -1,4 +1,4 @@
-#include "sim_scene.hpp"
+#include "masa/scenes/sim_scene.hpp"
 
 #include <sndfile.h>
 
@@ -12,15 +12,15 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "masa/audio_io/wav_file.hpp"
 #include "masa/dsp/resampler.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/speech_corpus/speech_corpus.hpp"
 #include "masa/urban_sounds/urban_sounds.hpp"
-#include "offline_run.hpp"
-#include "temp_dirs.hpp"
+#include "masa/scenes/temp_dirs.hpp"
 
-namespace masa::cli {
+namespace masa::scenes {
 
 namespace fs = std::filesystem;
 using rt::ConfigError;
@@ -512,4 +512,4 @@ SimResult simulate_scene(const SimRequest& req) {
   return res;
 }
 
-}  // namespace masa::cli
+}  // namespace masa::scenes
