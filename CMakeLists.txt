@@ -49,6 +49,12 @@ include(MasaDependencies)
 
 # Where the running program finds configs/ and models/ unless MASA_DATA_DIR says otherwise.
 set(MASA_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
+# The commit built, for `masa --version` and the manifest of every run.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
+                OUTPUT_VARIABLE MASA_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT MASA_GIT_HASH)
+  set(MASA_GIT_HASH "unknown")
+endif()
 
 enable_testing()
 
@@ -59,6 +65,7 @@ add_subdirectory(runtime)
 add_subdirectory(agents)
 # What the masa command's subcommands are made of, one library each (apps/masa only parses options).
 add_subdirectory(scenes)
+add_subdirectory(offline)
 add_subdirectory(apps)
 if(MASA_BUILD_TRAINING)
   add_subdirectory(training)

@@ -1,10 +1,4 @@
 # The masa command: one binary, one file per subcommand (cmd_*.cpp registers itself).
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
-                OUTPUT_VARIABLE MASA_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT MASA_GIT_HASH)
-  set(MASA_GIT_HASH "unknown")
-endif()
-pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 
 file(GLOB MASA_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 list(REMOVE_ITEM MASA_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp")
@@ -13,8 +7,7 @@ add_library(masa_cli OBJECT ${MASA_CLI_SOURCES})
 target_include_directories(masa_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(masa_cli PRIVATE ${MASA_WARNINGS})
 target_compile_definitions(masa_cli PRIVATE MASA_GIT_HASH="${MASA_GIT_HASH}" MASA_VERSION="${PROJECT_VERSION}")
-target_link_libraries(masa_cli PUBLIC masa::scenes masa::agents masa::runtime masa::audio_io masa::dsp CLI11::CLI11 spdlog::spdlog
-                      PkgConfig::LIBCRYPTO)
+target_link_libraries(masa_cli PUBLIC masa::scenes masa::offline masa::agents masa::runtime masa::audio_io masa::dsp CLI11::CLI11 spdlog::spdlog)
 file(GLOB MASA_CLI_DEPS "${CMAKE_CURRENT_SOURCE_DIR}/*.cmake")
 foreach(dep IN LISTS MASA_CLI_DEPS)
   include("${dep}")

@@ -19,7 +19,7 @@
 #include "command_registry.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
-#include "offline_run.hpp"
+#include "masa/offline/offline_run.hpp"
 #include "paper_comparison.hpp"
 #include "run_report.hpp"
 #include "scene_eval.hpp"
@@ -54,7 +54,7 @@ std::string load_average() {
   return one + " / " + five + " / " + fifteen;
 }
 
-std::string remedy(const masa::cli::MissingModelFile& m) {
+std::string remedy(const masa::offline::MissingModelFile& m) {
   const std::string p = m.path.string();
   if (m.type == "demucs" || m.type == "demucsmix" || m.type == "lstmmask" || m.type == "lstmmaskmix")
     return "train it with `masa-train " + m.type + " --out DIR --export " + p + "` (docs/training.md)";
@@ -69,9 +69,9 @@ void check_sets_can_run(const std::vector<std::string>& sets, const std::vector<
                         const fs::path& data) {
   std::string problems;
   for (size_t i = 0; i < sets.size(); ++i) {
-    std::vector<masa::cli::MissingModelFile> missing;
+    std::vector<masa::offline::MissingModelFile> missing;
     try {
-      missing = masa::cli::missing_model_files(sets[i], overrides[i], data);
+      missing = masa::offline::missing_model_files(sets[i], overrides[i], data);
     } catch (const ConfigError& e) {
       problems += "\n  set " + sets[i] + ": " + e.what();
       continue;
@@ -88,7 +88,7 @@ void check_sets_can_run(const std::vector<std::string>& sets, const std::vector<
 // mixture are the ones written then.
 nlohmann::json scene_cache_key(const fs::path& spec_file, const std::optional<uint64_t>& seed) {
   return {{"spec", spec_file.string()},
-          {"spec_sha256", masa::cli::sha256_file(spec_file)},
+          {"spec_sha256", masa::offline::sha256_file(spec_file)},
           {"seed", seed ? nlohmann::json(*seed) : nlohmann::json(nullptr)},
           {"render_version", masa::sim::kSceneRenderVersion}};
 }
@@ -102,7 +102,7 @@ bool cached_scene_matches(const fs::path& dir, const nlohmann::json& key) {
     const auto cached = nlohmann::json::parse(in);
     return cached.value("spec_sha256", "") == key["spec_sha256"] && cached.value("seed", nlohmann::json()) == key["seed"] &&
            cached.value("render_version", 0) == key["render_version"] &&
-           cached.value("truth_sha256", "") == masa::cli::sha256_file(dir / "truth.json") &&
+           cached.value("truth_sha256", "") == masa::offline::sha256_file(dir / "truth.json") &&
            cached.value("mixture_bytes", uintmax_t{0}) == fs::file_size(dir / "mixture.wav");
   } catch (const std::exception&) {
     return false;  // unreadable key: simulate again
@@ -192,7 +192,7 @@ std::function<int()> add_demo(CLI::App& app) {
             std::fprintf(stderr, "  sim: %s %d %% (%.1f s)\n", stage.c_str(), pct, seconds_since(t0));
           };
           masa::scenes::simulate_scene(req);
-          key["truth_sha256"] = masa::cli::sha256_file(scene_dir / "truth.json");
+          key["truth_sha256"] = masa::offline::sha256_file(scene_dir / "truth.json");
           key["mixture_bytes"] = fs::file_size(scene_dir / "mixture.wav");
           std::ofstream(scene_dir / kCacheFile) << key.dump(2) << "\n";
           steps.push_back({"scene (simulated)", seconds_since(t0), scene_dir.string()});

@@ -6,7 +6,7 @@
 #include "command_registry.hpp"
 #include "doa_protocol.hpp"
 #include "masa/runtime/agent.hpp"
-#include "offline_run.hpp"
+#include "masa/offline/offline_run.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 
 #include "command_registry.hpp"
 #include "masa/runtime/agent.hpp"
-#include "offline_run.hpp"
+#include "masa/offline/offline_run.hpp"
 #include "masa/scenes/temp_dirs.hpp"
 #include "scene_eval.hpp"
 

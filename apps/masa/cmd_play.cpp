@@ -13,7 +13,7 @@
 #include "command_registry.hpp"
 #include "live_host.hpp"
 #include "masa/live/jack_session.hpp"
-#include "offline_run.hpp"
+#include "masa/offline/offline_run.hpp"
 
 namespace {
 
@@ -45,7 +45,7 @@ std::function<int()> add_play(CLI::App& app) {
              "server stops first.");
   return [r] {
     masa::cli::block_stop_signals();
-    auto audio = masa::cli::load_input(r->file, [](const std::string& s) { spdlog::warn("{}", s); });
+    auto audio = masa::offline::load_input(r->file, [](const std::string& s) { spdlog::warn("{}", s); });
     const double seconds = static_cast<double>(audio.frames()) / rt::kSampleRate;
     masa::live::FilePlayer player(r->client, std::move(audio), r->loop);
     player.start();

@@ -5,11 +5,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include "batch_run.hpp"
+#include "masa/offline/batch_run.hpp"
 #include "command_registry.hpp"
 #include "dashboard_server.hpp"
 #include "masa/runtime/set_config.hpp"
-#include "offline_run.hpp"
+#include "masa/offline/offline_run.hpp"
 
 #include <chrono>
 #include <csignal>
@@ -20,10 +20,10 @@ namespace {
 volatile std::sig_atomic_t stop_serving = 0;
 
 std::function<int()> add_run(CLI::App& app) {
-  auto req = std::make_shared<masa::cli::OfflineRunRequest>();
+  auto req = std::make_shared<masa::offline::OfflineRunRequest>();
   auto json = std::make_shared<bool>(false);
   app.add_option("set", req->set, "agent set: a name from configs/sets/ or a YAML path")->required();
-  auto batch = std::make_shared<masa::cli::BatchRequest>();
+  auto batch = std::make_shared<masa::offline::BatchRequest>();
   // Exactly one of the three (a usage error otherwise).
   auto* inputs = app.add_option_group("input", "what to run on: one of");
   inputs->add_option("-i,--input", req->input, "multichannel WAV, one channel per mic (48 kHz; other rates are resampled)");
@@ -54,7 +54,7 @@ std::function<int()> add_run(CLI::App& app) {
       batch->out = req->out;
       batch->overrides = req->overrides;
       batch->overwrite = req->overwrite;
-      const auto summary = masa::cli::run_batch(*batch, [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); });
+      const auto summary = masa::offline::run_batch(*batch, [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); });
       if (*json) std::cout << summary.dump(2) << "\n";
       std::printf("%d ok, %d failed, %d skipped; %.1f s of audio in %.1f s → %s\n", summary["ok"].get<int>(),
                   summary["failed"].get<int>(), summary["skipped"].get<int>(), summary["audio_seconds"].get<double>(),
@@ -74,7 +74,7 @@ std::function<int()> add_run(CLI::App& app) {
         if (auto e = masa::cli::dashboard_event(topic, t, msg)) h->push(*e);
       };
     }
-    const auto manifest = masa::cli::run_offline(*req);
+    const auto manifest = masa::offline::run_offline(*req);
     if (hub) {
       hub->push(masa::cli::stats_event(manifest["statistics"], manifest["input"]["seconds"].get<double>()));
       hub->push({{"type", "end"}, {"t", manifest["input"]["seconds"]}});

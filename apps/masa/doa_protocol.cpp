@@ -15,7 +15,7 @@
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/offline_executor.hpp"
 #include "masa/runtime/set_config.hpp"
-#include "offline_run.hpp"
+#include "masa/offline/offline_run.hpp"
 #include "segmented_scoring.hpp"
 
 namespace masa::cli {
@@ -194,7 +194,7 @@ std::vector<ProtocolResult> run_protocol(const Scene& scene, const ProtocolOptio
   Prepared p;
   p.data_dir = o.data_dir.empty() ? rt::default_data_dir() : o.data_dir;
   p.set = rt::load_set(o.set, p.data_dir);
-  p.mixture = load_input(scene.dir / "mixture.wav", [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); });
+  p.mixture = offline::load_input(scene.dir / "mixture.wav", [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); });
   const double max_offset = cases.empty() ? 0.0 : std::max_element(cases.begin(), cases.end(), [](auto& a, auto& b) {
                                                     return a.offset_s < b.offset_s;
                                                   })->offset_s;

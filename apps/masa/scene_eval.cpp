@@ -14,7 +14,7 @@
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "masa/scene_truth/scene_truth.hpp"
-#include "offline_run.hpp"
+#include "masa/offline/offline_run.hpp"
 #include "segmented_scoring.hpp"
 
 namespace masa::cli {
@@ -255,7 +255,7 @@ std::vector<std::vector<std::string>> overrides_per_set(const std::vector<std::s
 
 SetScore run_and_score_set(const Scene& scene, const std::string& set, const fs::path& run_dir, const EvalWindow& window,
                            const SetRunOptions& options) {
-  OfflineRunRequest req;
+  offline::OfflineRunRequest req;
   req.set = set;
   req.input = scene.dir / "mixture.wav";
   req.out = run_dir;
@@ -263,7 +263,7 @@ SetScore run_and_score_set(const Scene& scene, const std::string& set, const fs:
   req.overwrite = true;
   req.progress = options.progress;
   req.data_dir = options.data_dir;
-  const nlohmann::json manifest = run_offline(req);
+  const nlohmann::json manifest = offline::run_offline(req);
   SetScore score = score_run(scene, run_dir, window, {.with_pesq = options.with_pesq, .segment_s = options.segment_s});
   score.run_wall_s = manifest.value("wall_seconds", 0.0);
   return score;

@@ -10,7 +10,7 @@
 
 #include "masa/audio_io/wav_file.hpp"
 
-namespace masa::cli {
+namespace masa::offline {
 
 struct OfflineRunRequest {
   std::string set;                      // name or path
@@ -45,4 +45,4 @@ std::vector<MissingModelFile> missing_model_files(const std::string& set, const 
 // Hex SHA-256 of a file's bytes.
 std::string sha256_file(const std::filesystem::path& path);
 
-}  // namespace masa::cli
+}  // namespace masa::offline

@@ -1,4 +1,4 @@
-#include "batch_run.hpp"
+#include "masa/offline/batch_run.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -12,7 +12,7 @@
 #include "masa/runtime/set_config.hpp"
 #include "masa/subprocess/subprocess.hpp"
 
-namespace masa::cli {
+namespace masa::offline {
 
 namespace fs = std::filesystem;
 
@@ -174,4 +174,4 @@ nlohmann::json run_batch(const BatchRequest& r, const std::function<void(const s
   return summary;
 }
 
-}  // namespace masa::cli
+}  // namespace masa::offline

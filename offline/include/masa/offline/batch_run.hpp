@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace masa::cli {
+namespace masa::offline {
 
 struct BatchRequest {
   std::string set;
@@ -34,4 +34,4 @@ std::vector<std::filesystem::path> batch_inputs(const BatchRequest& request);
 // real_time_factor, error}], "failed": N, ...}); `progress` hears each line as a recording ends.
 nlohmann::json run_batch(const BatchRequest& request, const std::function<void(const std::string&)>& progress = {});
 
-}  // namespace masa::cli
+}  // namespace masa::offline

@@ -1,4 +1,4 @@
-#include "offline_run.hpp"
+#include "masa/offline/offline_run.hpp"
 
 #include <openssl/evp.h>
 
@@ -18,7 +18,7 @@
 #include "masa/runtime/topic_type.hpp"
 #include "masa/scenes/temp_dirs.hpp"
 
-namespace masa::cli {
+namespace masa::offline {
 
 namespace fs = std::filesystem;
 
@@ -210,4 +210,4 @@ nlohmann::json run_offline(const OfflineRunRequest& req) {
   return manifest;
 }
 
-}  // namespace masa::cli
+}  // namespace masa::offline
