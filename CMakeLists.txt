@@ -66,6 +66,7 @@ add_subdirectory(agents)
 # What the masa command's subcommands are made of, one library each (apps/masa only parses options).
 add_subdirectory(scenes)
 add_subdirectory(offline)
+add_subdirectory(evaluation)
 add_subdirectory(apps)
 if(MASA_BUILD_TRAINING)
   add_subdirectory(training)

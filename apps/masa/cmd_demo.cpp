@@ -20,9 +20,9 @@
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/offline/offline_run.hpp"
-#include "paper_comparison.hpp"
+#include "masa/evaluation/paper_comparison.hpp"
 #include "run_report.hpp"
-#include "scene_eval.hpp"
+#include "masa/evaluation/scene_eval.hpp"
 #include "masa/scenes/sim_scene.hpp"
 
 namespace {
@@ -149,8 +149,8 @@ std::function<int()> add_demo(CLI::App& app) {
     const auto t_all = Clock::now();
     const fs::path data = masa::rt::default_data_dir();
     const auto sets = split_list(o->sets, "--sets");
-    const auto window = masa::cli::parse_window(o->window);
-    const auto overrides = masa::cli::overrides_per_set(sets, o->overrides, data);
+    const auto window = masa::evaluation::parse_window(o->window);
+    const auto overrides = masa::evaluation::overrides_per_set(sets, o->overrides, data);
     check_sets_can_run(sets, overrides, data);
     const std::string load_at_start = load_average();
     std::vector<Step> steps;
@@ -199,7 +199,7 @@ std::function<int()> add_demo(CLI::App& app) {
         }
       }
     }
-    const auto scene = masa::cli::load_scene(scene_dir);
+    const auto scene = masa::evaluation::load_scene(scene_dir);
 
     // Results of an earlier demo must not sit beside this one's: each set's run is replaced as it
     // completes, the rest is removed now.
@@ -207,23 +207,23 @@ std::function<int()> add_demo(CLI::App& app) {
     fs::create_directories(o->out / "enhanced");
 
     // 2. The sets, one after another.
-    std::vector<masa::cli::SetScore> rows, beam_rows;
+    std::vector<masa::evaluation::SetScore> rows, beam_rows;
     for (size_t i = 0; i < sets.size(); ++i) {
       const std::string name = fs::path(sets[i]).stem().string();
-      announce("set " + name + " on " + masa::cli::format_value(scene.duration_s, 1) + " s");
+      announce("set " + name + " on " + masa::evaluation::format_value(scene.duration_s, 1) + " s");
       const auto t0 = Clock::now();
-      masa::cli::SetRunOptions run;
+      masa::evaluation::SetRunOptions run;
       run.overrides = overrides[i];
       run.with_pesq = !o->no_pesq;
       run.data_dir = data;
       const fs::path run_dir = o->out / "runs" / name;
-      rows.push_back(masa::cli::run_and_score_set(scene, sets[i], run_dir, window, run));
+      rows.push_back(masa::evaluation::run_and_score_set(scene, sets[i], run_dir, window, run));
       for (const auto& n : rows.back().notices) std::fprintf(stderr, "  notice: %s\n", n.c_str());
       const double t_run = rows.back().run_wall_s;
       // The same run's beam (its mono /jackaudio, before the enhancer), scored the same way: what
       // the enhancer adds or takes away.
       if (fs::exists(run_dir / "topics" / "jackaudio.wav")) {
-        auto beam = masa::cli::score_run(scene, run_dir, window, {.with_pesq = !o->no_pesq, .stream = "jackaudio"});
+        auto beam = masa::evaluation::score_run(scene, run_dir, window, {.with_pesq = !o->no_pesq, .stream = "jackaudio"});
         beam.set = name + " (beam only)";
         beam_rows.push_back(std::move(beam));
       }
@@ -249,14 +249,14 @@ std::function<int()> add_demo(CLI::App& app) {
     // 3. The table.
     announce("table");
     const double total_s = seconds_since(t_all);
-    const auto ordering = masa::cli::check_paper_ordering(rows);
+    const auto ordering = masa::evaluation::check_paper_ordering(rows);
     // Beam-only rows follow the sets' (the ordering check reads the sets alone).
-    std::vector<masa::cli::SetScore> table_rows = rows;
+    std::vector<masa::evaluation::SetScore> table_rows = rows;
     table_rows.insert(table_rows.end(), beam_rows.begin(), beam_rows.end());
     std::ostringstream md;
-    md << "### Scene " << (o->scene.empty() ? o->preset : o->scene.string()) << " (" << masa::cli::format_value(scene.duration_s, 1)
+    md << "### Scene " << (o->scene.empty() ? o->preset : o->scene.string()) << " (" << masa::evaluation::format_value(scene.duration_s, 1)
        << " s), window " << window.text << "\n\n";
-    md << masa::cli::comparison_markdown(table_rows) << "\n";
+    md << masa::evaluation::comparison_markdown(table_rows) << "\n";
     md << "\"paper\": the MASA paper's Table globalresults (its own 120-s car-horn recording, last 30 s); it has no "
           "DOACorrectionMix row.";
     bool pesq_missing = false;
@@ -269,15 +269,15 @@ std::function<int()> add_demo(CLI::App& app) {
       md << "\n";
     }
     md << "| step | wall (s) | detail |\n|---|---|---|\n";
-    for (const auto& s : steps) md << "| " << s.name << " | " << masa::cli::format_value(s.wall_s, 1) << " | " << s.detail << " |\n";
-    md << "| **total** | **" << masa::cli::format_value(total_s, 1) << "** | load average (1/5/15 min) at start " << load_at_start
+    for (const auto& s : steps) md << "| " << s.name << " | " << masa::evaluation::format_value(s.wall_s, 1) << " | " << s.detail << " |\n";
+    md << "| **total** | **" << masa::evaluation::format_value(total_s, 1) << "** | load average (1/5/15 min) at start " << load_at_start
        << ", at end " << load_average() << " |\n";
 
-    nlohmann::json js = masa::cli::eval_json(rows, scene, window);
-    js["beam_only"] = masa::cli::eval_json(beam_rows, scene, window)["sets"];
+    nlohmann::json js = masa::evaluation::eval_json(rows, scene, window);
+    js["beam_only"] = masa::evaluation::eval_json(beam_rows, scene, window)["sets"];
     js["paper_table"] = "globalresults";
     for (auto& s : js["sets"]) {
-      if (const auto* p = masa::cli::paper_row(s["set"].get<std::string>()))
+      if (const auto* p = masa::evaluation::paper_row(s["set"].get<std::string>()))
         s["paper"] = {{"doa_error_deg", p->doa_error_deg}, {"stoi", p->stoi}, {"pesq", p->pesq}, {"sdr_db", p->sdr_db}};
     }
     js["ordering"] = {{"evaluated", ordering.evaluated}, {"holds", ordering.holds}, {"lines", ordering.lines}};

@@ -4,20 +4,20 @@
 #include <iostream>
 
 #include "command_registry.hpp"
-#include "doa_protocol.hpp"
+#include "masa/evaluation/doa_protocol.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/offline/offline_run.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using masa::cli::Injection;
+using masa::evaluation::Injection;
 
 std::function<int()> add_doa_protocol(CLI::App& app) {
   struct Options {
     fs::path scene, json_out, data_dir;
     std::string injection = "start";
-    masa::cli::ProtocolOptions p;
+    masa::evaluation::ProtocolOptions p;
     bool quiet = false;
   };
   auto o = std::make_shared<Options>();
@@ -52,8 +52,8 @@ std::function<int()> add_doa_protocol(CLI::App& app) {
   return [o] {
     o->p.injection = o->injection == "start" ? Injection::Start : Injection::Soundloc;
     o->p.data_dir = o->data_dir;
-    const masa::cli::Scene scene = masa::cli::load_scene(o->scene);
-    const auto cases = masa::cli::protocol_cases(o->p, scene.duration_s);
+    const masa::evaluation::Scene scene = masa::evaluation::load_scene(o->scene);
+    const auto cases = masa::evaluation::protocol_cases(o->p, scene.duration_s);
     if (!o->json_out.empty()) {
       const fs::path parent = fs::absolute(o->json_out).parent_path();
       if (!fs::is_directory(parent)) throw masa::rt::ConfigError("--json " + o->json_out.string() + ": folder " + parent.string() + " does not exist");
@@ -61,12 +61,12 @@ std::function<int()> add_doa_protocol(CLI::App& app) {
     std::fprintf(stderr, "doa-protocol: %zu runs of %.1f s on %d thread(s)\n", cases.size(),
                  scene.duration_s - (o->p.runs - 1) * o->p.offset_step_s, o->p.jobs);
     const bool quiet = o->quiet;
-    const auto results = masa::cli::run_protocol(scene, o->p, cases, [quiet](const masa::cli::ProtocolResult& r, size_t i) {
+    const auto results = masa::evaluation::run_protocol(scene, o->p, cases, [quiet](const masa::evaluation::ProtocolResult& r, size_t i) {
       if (quiet) return;
       std::fprintf(stderr, "  #%zu %s t_h %.2f η %.2f error %+.0f° offset %.1f s: RMS %.2f° (%d θ_corr)%s\n", i, r.c.quality.c_str(),
                    r.c.hop, r.c.eta, r.c.signed_error, r.c.offset_s, r.rms_deg, r.theta_values, r.good ? " good" : "");
     });
-    const auto report = masa::cli::protocol_json(scene, o->p, results);
+    const auto report = masa::evaluation::protocol_json(scene, o->p, results);
     if (!o->json_out.empty()) {
       const fs::path tmp = o->json_out.string() + ".partial";
       {
@@ -76,7 +76,7 @@ std::function<int()> add_doa_protocol(CLI::App& app) {
       }
       fs::rename(tmp, o->json_out);
     }
-    std::cout << masa::cli::protocol_markdown(report);
+    std::cout << masa::evaluation::protocol_markdown(report);
     return masa::cli::kExitOk;
   };
 }

@@ -11,7 +11,7 @@
 #include "masa/runtime/agent.hpp"
 #include "masa/offline/offline_run.hpp"
 #include "masa/scenes/temp_dirs.hpp"
-#include "scene_eval.hpp"
+#include "masa/evaluation/scene_eval.hpp"
 
 namespace {
 
@@ -48,7 +48,7 @@ std::function<int()> add_eval(CLI::App& app) {
     std::string preset, sets = "Linear,FrequencySelection,DOACorrection", window = "last:30";
     std::vector<std::string> overrides;
     bool json = false, no_pesq = false, overwrite = false;
-    double segment_s = masa::cli::kDefaultScoringSegmentS;
+    double segment_s = masa::evaluation::kDefaultScoringSegmentS;
   };
   auto o = std::make_shared<Options>();
   auto* scene_opt = app.add_option("--scene", o->scene, "scene directory (docs/scene_format.md), e.g. from `masa sim`");
@@ -79,7 +79,7 @@ std::function<int()> add_eval(CLI::App& app) {
   });
   return [o] {
     const auto sets = split_sets(o->sets);
-    const auto window = masa::cli::parse_window(o->window);
+    const auto window = masa::evaluation::parse_window(o->window);
     // Written beside --out (or a temporary --out) and renamed into place at the end: a failed or
     // interrupted eval leaves an existing --out as it was, and --out may not hold the scene it reads.
     if (!o->out.empty()) {
@@ -90,20 +90,20 @@ std::function<int()> add_eval(CLI::App& app) {
     masa::scenes::TempDirBeside scratch(dest);
     const fs::path work = scratch.path();
     const fs::path scene_dir = o->preset.empty() ? o->scene : simulate_preset(o->preset, work / "scene");
-    const auto scene = masa::cli::load_scene(scene_dir);
-    const auto overrides = masa::cli::overrides_per_set(sets, o->overrides, {});
-    std::vector<masa::cli::SetScore> rows;
+    const auto scene = masa::evaluation::load_scene(scene_dir);
+    const auto overrides = masa::evaluation::overrides_per_set(sets, o->overrides, {});
+    std::vector<masa::evaluation::SetScore> rows;
     for (size_t i = 0; i < sets.size(); ++i) {
       std::fprintf(stderr, "eval: running %s on %s\n", sets[i].c_str(), (scene_dir / "mixture.wav").string().c_str());
-      masa::cli::SetRunOptions run;
+      masa::evaluation::SetRunOptions run;
       run.overrides = overrides[i];
       run.with_pesq = !o->no_pesq;
       run.segment_s = o->segment_s;
-      rows.push_back(masa::cli::run_and_score_set(scene, sets[i], work / "runs" / fs::path(sets[i]).stem(), window, run));
+      rows.push_back(masa::evaluation::run_and_score_set(scene, sets[i], work / "runs" / fs::path(sets[i]).stem(), window, run));
       for (const auto& n : rows.back().notices) std::fprintf(stderr, "notice: %s\n", n.c_str());
     }
-    const std::string md = masa::cli::eval_markdown(rows, scene, window);
-    const nlohmann::json js = masa::cli::eval_json(rows, scene, window);
+    const std::string md = masa::evaluation::eval_markdown(rows, scene, window);
+    const nlohmann::json js = masa::evaluation::eval_json(rows, scene, window);
     if (!o->out.empty()) {
       std::ofstream(work / "table.md") << md;
       std::ofstream(work / "table.json") << js.dump(2) << "\n";

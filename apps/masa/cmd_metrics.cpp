@@ -6,8 +6,8 @@
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/metrics/stoi.hpp"
 #include "masa/runtime/agent.hpp"
-#include "metric_report.hpp"
-#include "segmented_scoring.hpp"
+#include "masa/evaluation/metric_report.hpp"
+#include "masa/evaluation/segmented_scoring.hpp"
 
 namespace {
 
@@ -26,7 +26,7 @@ masa::audio_io::AudioInfo mono_info(const fs::path& path, const char* role) {
 // Reads the whole signal once in blocks (checking every sample as it goes); returns its length
 // at `rate`. ConfigError when every sample is zero.
 int64_t checked_length(const fs::path& path, int rate, const std::string& role) {
-  masa::cli::MonoSignalReader in(path, rate, role);
+  masa::evaluation::MonoSignalReader in(path, rate, role);
   std::vector<float> block(8192);
   int64_t n = 0;
   bool silent = true;
@@ -40,7 +40,7 @@ std::function<int()> add_metrics(CLI::App& app) {
   struct Options {
     fs::path ref, deg;
     bool json = false, no_pesq = false;
-    double segment_s = masa::cli::kDefaultScoringSegmentS;
+    double segment_s = masa::evaluation::kDefaultScoringSegmentS;
   };
   auto o = std::make_shared<Options>();
   app.add_option("-r,--ref", o->ref, "clean reference WAV (mono)")->required();
@@ -75,27 +75,27 @@ std::function<int()> add_metrics(CLI::App& app) {
     if (nr != nd)
       notices.push_back("lengths differ (reference " + std::to_string(nr) + " samples, degraded " + std::to_string(nd) +
                         " samples at " + std::to_string(rate) + " Hz); both trimmed to the first " + std::to_string(n));
-    masa::cli::SegmentedMetrics scored;
+    masa::evaluation::SegmentedMetrics scored;
     try {
-      masa::cli::MonoSignalReader r(o->ref, rate, "reference signal"), d(o->deg, rate, "degraded signal");
-      scored = masa::cli::score_in_segments(r, d, n, rate, !o->no_pesq, o->segment_s);
+      masa::evaluation::MonoSignalReader r(o->ref, rate, "reference signal"), d(o->deg, rate, "degraded signal");
+      scored = masa::evaluation::score_in_segments(r, d, n, rate, !o->no_pesq, o->segment_s);
     } catch (const masa::metrics::MetricError& e) {
       throw ConfigError(o->ref.string() + " / " + o->deg.string() + ": " + e.what());
     }
     notices.insert(notices.end(), scored.notices.begin(), scored.notices.end());
     for (const auto& m : notices) std::fprintf(stderr, "notice: %s\n", m.c_str());
-    const masa::cli::MetricValues& v = scored.overall;
+    const masa::evaluation::MetricValues& v = scored.overall;
     if (o->json) {
-      nlohmann::json j = masa::cli::metrics_json(v);
+      nlohmann::json j = masa::evaluation::metrics_json(v);
       j["ref"] = o->ref.string();
       j["deg"] = o->deg.string();
       j["sample_rate"] = rate;
       j["samples"] = n;
-      if (scored.segments.size() > 1) j["segments"] = masa::cli::segments_json(scored.segments);
+      if (scored.segments.size() > 1) j["segments"] = masa::evaluation::segments_json(scored.segments);
       j["notices"] = notices;
       std::cout << j.dump(2) << "\n";
     } else {
-      using masa::cli::format_value;
+      using masa::evaluation::format_value;
       std::printf("reference  %s\ndegraded   %s\n%lld samples at %d Hz (%.3f s)\n", o->ref.string().c_str(), o->deg.string().c_str(),
                   static_cast<long long>(n), rate, static_cast<double>(n) / rate);
       std::printf("STOI       %s%s\n", format_value(v.stoi, 4).c_str(), v.stoi_too_short ? "  (too short: pystoi's placeholder)" : "");
@@ -107,7 +107,7 @@ std::function<int()> add_metrics(CLI::App& app) {
                     v.pesq.backend.c_str(), v.pesq_nb, v.pesq_nb_raw);
         if (v.pesq_cross_check)
           std::printf("PESQ check %s\n", v.pesq_cross_check->available
-                                              ? (masa::cli::format_value(v.pesq_cross_check->mos_lqo, 3) + " (" +
+                                              ? (masa::evaluation::format_value(v.pesq_cross_check->mos_lqo, 3) + " (" +
                                                  v.pesq_cross_check->backend + ")").c_str()
                                               : ("unavailable: " + v.pesq_cross_check->reason).c_str());
       } else {

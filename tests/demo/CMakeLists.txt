@@ -2,12 +2,17 @@
 # by the tests themselves, so neither binary needs the trained models in models/.
 set(MASA_DEMO_TEST_DEPS masa_cli masa_agents masa::enhancement masa::quality_estimation masa::nn masa::audio_io
     nlohmann_json::nlohmann_json)
-# Bad inputs (refused before anything is simulated or written) and the paper comparison.
+# Bad inputs (refused before anything is simulated or written).
 masa_test(test_masa_demo_errors
-  SOURCES test_masa_demo_errors.cpp test_paper_comparison.cpp demo_test_support.cpp
+  SOURCES test_masa_demo_errors.cpp demo_test_support.cpp
   DEPS ${MASA_DEMO_TEST_DEPS}
   LABELS integration)
 target_include_directories(test_masa_demo_errors PRIVATE "${MASA_SOURCE_DIR}/tests/metrics")
+# The table beside the paper's and the ordering it must show (evaluation/ alone).
+masa_test(test_paper_comparison
+  SOURCES test_paper_comparison.cpp
+  DEPS masa::evaluation
+  LABELS unit)
 # The whole demo on a 10-s version of the paper scene: four sets, table, WAVs, reports, cache
 # (about 5 s on the 2-core VM: integration, not slow).
 masa_test(test_masa_demo

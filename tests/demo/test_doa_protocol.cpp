@@ -14,11 +14,11 @@
 
 #include "cli_capture.hpp"
 #include "demo_test_support.hpp"
-#include "doa_protocol.hpp"
+#include "masa/evaluation/doa_protocol.hpp"
 #include "masa/runtime/agent.hpp"
 
 namespace fs = std::filesystem;
-using masa::cli::ProtocolOptions;
+using masa::evaluation::ProtocolOptions;
 using masa::metrics::TimedAngle;
 using masa::test::run_masa;
 
@@ -31,13 +31,13 @@ TEST(DoaProtocol, ScoredRmsSkipsTheFirstQuarterAndWrapsAngles) {
   // 8 values: the first 2 are not scored; the rest are 4° off across the ±180° seam.
   std::vector<TimedAngle> theta;
   for (int i = 0; i < 8; ++i) theta.push_back({1.0 + i, i < 2 ? 90.0 : -178.0});
-  EXPECT_NEAR(masa::cli::scored_rms(theta, truth, 0.0, 0.25), 4.0, 1e-9);
+  EXPECT_NEAR(masa::evaluation::scored_rms(theta, truth, 0.0, 0.25), 4.0, 1e-9);
   // Every value scored: the two at 90° count too.
-  EXPECT_GT(masa::cli::scored_rms(theta, truth, 0.0, 0.0), 40.0);
-  EXPECT_TRUE(std::isnan(masa::cli::scored_rms({}, truth, 0.0, 0.25)));
+  EXPECT_GT(masa::evaluation::scored_rms(theta, truth, 0.0, 0.0), 40.0);
+  EXPECT_TRUE(std::isnan(masa::evaluation::scored_rms({}, truth, 0.0, 0.25)));
   // The time shift moves along a moving truth: the run started 10 s into the scene.
   const std::vector<TimedAngle> moving = {{0.0, 0.0}, {20.0, 20.0}};
-  EXPECT_NEAR(masa::cli::scored_rms({{5.0, 15.0}}, moving, 10.0, 0.0), 0.0, 1e-9);
+  EXPECT_NEAR(masa::evaluation::scored_rms({{5.0, 15.0}}, moving, 10.0, 0.0), 0.0, 1e-9);
 }
 
 TEST(DoaProtocol, CasesAlternateTheSideAndSpreadTheStarts) {
@@ -45,7 +45,7 @@ TEST(DoaProtocol, CasesAlternateTheSideAndSpreadTheStarts) {
   o.errors = {10};
   o.runs = 4;
   o.offset_step_s = 2.0;
-  const auto c = masa::cli::protocol_cases(o, 60.0);
+  const auto c = masa::evaluation::protocol_cases(o, 60.0);
   ASSERT_EQ(c.size(), 4u);
   EXPECT_EQ(c[0].signed_error, 10.0);
   EXPECT_EQ(c[1].signed_error, -10.0);
@@ -56,7 +56,7 @@ TEST(DoaProtocol, CasesAlternateTheSideAndSpreadTheStarts) {
 TEST(DoaProtocol, BadGridsAreRefusedWithTheOption) {
   auto error = [](ProtocolOptions o, double duration) {
     try {
-      masa::cli::protocol_cases(o, duration);
+      masa::evaluation::protocol_cases(o, duration);
     } catch (const masa::rt::ConfigError& e) {
       return std::string(e.what());
     }

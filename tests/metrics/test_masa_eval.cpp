@@ -13,7 +13,7 @@
 #include "masa/metrics/bss_eval.hpp"
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/metrics/stoi.hpp"
-#include "scene_eval.hpp"
+#include "masa/evaluation/scene_eval.hpp"
 #include "signals.hpp"
 
 namespace fs = std::filesystem;
@@ -243,7 +243,7 @@ TEST(EvalLatency, SumsTheAudioPathOnlyAsInLinear) {
           {{"name", "/theta"}, {"type", "std_msgs/msg/Float32"}, {"publishers", {"doaoptimizer_dummy"}}, {"subscribers", {"beamformphase"}}},
           {{"name", "/jackaudio"}, {"type", "jack_msgs/msg/JackAudio"}, {"publishers", {"beamformphase"}}, {"subscribers", {"demucs"}}},
           {{"name", "/jackaudio_filtered"}, {"type", "jack_msgs/msg/JackAudio"}, {"publishers", {"demucs"}}, {"subscribers", {"onlinesqa"}}}}}}}};
-  EXPECT_EQ(masa::cli::audio_path_latency(manifest, {}), 2048 + 8192);
+  EXPECT_EQ(masa::evaluation::audio_path_latency(manifest, {}), 2048 + 8192);
 }
 
 TEST(EvalLatency, FollowsAudioEdgesOfTheSetFile) {
@@ -256,8 +256,8 @@ TEST(EvalLatency, FollowsAudioEdgesOfTheSetFile) {
        {{"name", "chain"},
         {"agents", {{{"name", "a"}, {"latency_samples", 300}}, {{"name", "b"}, {"latency_samples", 600}}, {{"name", "c"}, {"latency_samples", 5000}}}},
         {"topics", {{{"name", "/jackaudio_filtered"}, {"type", "jack_msgs/msg/JackAudio"}, {"publishers", {"b"}}, {"subscribers", nlohmann::json::array()}}}}}}};
-  EXPECT_EQ(masa::cli::audio_path_latency(manifest, dir / "chain.yaml"), 900);  // c is not on the path
-  EXPECT_EQ(masa::cli::audio_path_latency(manifest, {}), 600);                  // without the set file: b alone
+  EXPECT_EQ(masa::evaluation::audio_path_latency(manifest, dir / "chain.yaml"), 900);  // c is not on the path
+  EXPECT_EQ(masa::evaluation::audio_path_latency(manifest, {}), 600);                  // without the set file: b alone
   fs::remove_all(dir);
 }
 

@@ -1,4 +1,4 @@
-#include "segmented_scoring.hpp"
+#include "masa/evaluation/segmented_scoring.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "masa/metrics/alignment.hpp"
 #include "masa/runtime/agent.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 namespace fs = std::filesystem;
 
@@ -186,4 +186,4 @@ nlohmann::json segments_json(const std::vector<ScoringSegment>& segments) {
   return a;
 }
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

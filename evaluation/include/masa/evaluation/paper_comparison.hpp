@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
-#include "scene_eval.hpp"
+#include "masa/evaluation/scene_eval.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 struct PaperRow {
   std::string_view set;
@@ -32,4 +32,4 @@ OrderingCheck check_paper_ordering(const std::vector<SetScore>& rows);
 // | set | avg DOA error (°) | paper | STOI | paper | PESQ | paper | SDR (dB) | paper | ESTOI | SI-SDR (dB) |
 std::string comparison_markdown(const std::vector<SetScore>& rows);
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

@@ -1,4 +1,4 @@
-#include "metric_report.hpp"
+#include "masa/evaluation/metric_report.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/metrics/stoi.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 namespace {
 
@@ -108,4 +108,4 @@ std::string format_value(double v, int decimals) {
   return b;
 }
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

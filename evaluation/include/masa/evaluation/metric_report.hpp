@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pesq_backend.hpp"
+#include "masa/evaluation/pesq_backend.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 struct MetricValues {
   int sample_rate = 0;
@@ -39,4 +39,4 @@ nlohmann::json metrics_json(const MetricValues& v);
 // "12.34" / "inf" / "-inf" with `decimals` digits.
 std::string format_value(double v, int decimals);
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

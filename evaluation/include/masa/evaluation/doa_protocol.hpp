@@ -20,9 +20,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scene_eval.hpp"
+#include "masa/evaluation/scene_eval.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 enum class Injection { Start, Soundloc };
 
@@ -76,4 +76,4 @@ std::vector<ProtocolResult> run_protocol(const Scene& scene, const ProtocolOptio
 nlohmann::json protocol_json(const Scene& scene, const ProtocolOptions& options, const std::vector<ProtocolResult>& results);
 std::string protocol_markdown(const nlohmann::json& report);
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

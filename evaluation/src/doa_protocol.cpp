@@ -1,4 +1,4 @@
-#include "doa_protocol.hpp"
+#include "masa/evaluation/doa_protocol.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,9 +16,9 @@
 #include "masa/runtime/offline_executor.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "masa/offline/offline_run.hpp"
-#include "segmented_scoring.hpp"
+#include "masa/evaluation/segmented_scoring.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 namespace fs = std::filesystem;
 using rt::ConfigError;
@@ -347,4 +347,4 @@ std::string protocol_markdown(const nlohmann::json& j) {
   return s.str();
 }
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "masa/runtime/offline_input.hpp"
-#include "metric_report.hpp"
+#include "masa/evaluation/metric_report.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 // Two minutes: every scene of docs/results is scored in one piece (none is longer), and the
 // metrics' working memory stays near 200 MB (BSS-eval, STOI and PESQ take about 1.7 MB per second
@@ -72,4 +72,4 @@ int64_t estimate_file_delay(const std::filesystem::path& ref, const std::filesys
 // JSON of the segments (only written when there is more than one).
 nlohmann::json segments_json(const std::vector<ScoringSegment>& segments);
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

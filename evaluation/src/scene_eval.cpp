@@ -1,4 +1,4 @@
-#include "scene_eval.hpp"
+#include "masa/evaluation/scene_eval.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -15,9 +15,9 @@
 #include "masa/runtime/set_config.hpp"
 #include "masa/scene_truth/scene_truth.hpp"
 #include "masa/offline/offline_run.hpp"
-#include "segmented_scoring.hpp"
+#include "masa/evaluation/segmented_scoring.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 namespace fs = std::filesystem;
 using rt::ConfigError;
@@ -316,4 +316,4 @@ nlohmann::json eval_json(const std::vector<SetScore>& rows, const Scene& scene, 
   return j;
 }
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

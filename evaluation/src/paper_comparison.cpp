@@ -1,10 +1,10 @@
-#include "paper_comparison.hpp"
+#include "masa/evaluation/paper_comparison.hpp"
 
 #include <array>
 #include <cmath>
 #include <sstream>
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 namespace {
 
@@ -74,4 +74,4 @@ std::string comparison_markdown(const std::vector<SetScore>& rows) {
   return o.str();
 }
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

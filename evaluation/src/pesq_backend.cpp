@@ -1,4 +1,4 @@
-#include "pesq_backend.hpp"
+#include "masa/evaluation/pesq_backend.hpp"
 
 #include <unistd.h>
 
@@ -13,7 +13,7 @@
 #include "masa/dsp/resampler.hpp"
 #include "masa/subprocess/subprocess.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 namespace fs = std::filesystem;
 
@@ -200,4 +200,4 @@ PesqOutcome pesq_external(const std::vector<float>& ref_in, const std::vector<fl
   return none;
 }
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

@@ -23,10 +23,10 @@
 #include <nlohmann/json.hpp>
 
 #include "masa/metrics/doa_error.hpp"
-#include "metric_report.hpp"
-#include "segmented_scoring.hpp"
+#include "masa/evaluation/metric_report.hpp"
+#include "masa/evaluation/segmented_scoring.hpp"
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 struct EvalWindow {
   enum class Kind { All, Last, First, Range } kind = Kind::All;
@@ -98,4 +98,4 @@ SetScore run_and_score_set(const Scene& scene, const std::string& set, const std
 std::string eval_markdown(const std::vector<SetScore>& rows, const Scene& scene, const EvalWindow& window);
 nlohmann::json eval_json(const std::vector<SetScore>& rows, const Scene& scene, const EvalWindow& window);
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation

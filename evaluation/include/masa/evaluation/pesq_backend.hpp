@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace masa::cli {
+namespace masa::evaluation {
 
 struct PesqOutcome {
   bool available = false;
@@ -26,4 +26,4 @@ int to_pesq_rate(std::vector<float>& ref, std::vector<float>& deg, int rate);
 
 PesqOutcome pesq_external(const std::vector<float>& ref, const std::vector<float>& deg, int rate, const std::string& backend);
 
-}  // namespace masa::cli
+}  // namespace masa::evaluation
