@@ -6,7 +6,7 @@
 #include "dashboard_server.hpp"
 #include "fuzz_input.hpp"
 #include "masa/runtime/agent.hpp"
-#include "run_report.hpp"
+#include "masa/report/run_report.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto run = masa::fuzz::scratch_dir() / "run";
@@ -17,10 +17,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   }
   try {
-    masa::cli::ReportRequest r;
+    masa::report::ReportRequest r;
     r.run_dir = run;
     r.png = false;
-    (void)masa::cli::write_report(r);
+    (void)masa::report::write_report(r);
   } catch (const masa::rt::ConfigError&) {
   }
   masa::cli::EventHub hub(1000);

@@ -21,7 +21,7 @@
 #include "masa/runtime/array_config.hpp"
 #include "masa/offline/offline_run.hpp"
 #include "masa/evaluation/paper_comparison.hpp"
-#include "run_report.hpp"
+#include "masa/report/run_report.hpp"
 #include "masa/evaluation/scene_eval.hpp"
 #include "masa/scenes/sim_scene.hpp"
 
@@ -227,11 +227,11 @@ std::function<int()> add_demo(CLI::App& app) {
         beam.set = name + " (beam only)";
         beam_rows.push_back(std::move(beam));
       }
-      masa::cli::write_report({run_dir, scene_dir, !o->no_figures});
+      masa::report::write_report({run_dir, scene_dir, !o->no_figures});
       fs::copy_file(run_dir / "topics" / "jackaudio_filtered.wav", o->out / "enhanced" / (name + ".wav"),
                     fs::copy_options::overwrite_existing);
       // The agent that took longest: where the time goes when the demo is slow.
-      const auto manifest = masa::cli::read_run_manifest(run_dir);
+      const auto manifest = masa::report::read_run_manifest(run_dir);
       std::string slowest;
       double slowest_s = -1;
       for (const auto& [agent, st] : manifest["statistics"].items()) {

@@ -2,19 +2,19 @@
 #include <cstdio>
 
 #include "command_registry.hpp"
-#include "run_report.hpp"
+#include "masa/report/run_report.hpp"
 
 namespace {
 
 std::function<int()> add_report(CLI::App& app) {
-  auto req = std::make_shared<masa::cli::ReportRequest>();
+  auto req = std::make_shared<masa::report::ReportRequest>();
   auto scene = std::make_shared<std::string>();
   app.add_option("run_dir", req->run_dir, "a directory written by `masa run`")->required();
   app.add_option("--scene", *scene, "scene directory with truth.json (default: the input's folder when it has one)");
   app.add_flag("!--no-png", req->png, "skip the PNG figures");
   return [=] {
     if (!scene->empty()) req->scene_dir = *scene;
-    const auto r = masa::cli::write_report(*req);
+    const auto r = masa::report::write_report(*req);
     for (const auto& n : r.notices) std::fprintf(stderr, "masa report: notice: %s\n", n.c_str());
     std::printf("report: %s (%d charts, %zu PNG figures)\n", r.html.string().c_str(), r.charts, r.figures.size());
     return masa::cli::kExitOk;

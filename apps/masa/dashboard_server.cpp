@@ -11,7 +11,7 @@
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/topic_type.hpp"
 #include "masa/scene_truth/scene_truth.hpp"
-#include "run_report.hpp"
+#include "masa/report/run_report.hpp"
 
 namespace masa::cli {
 
@@ -299,9 +299,9 @@ struct Timed {
 }  // namespace
 
 void replay_run(const fs::path& run_dir, EventHub& hub, double speed, const std::optional<fs::path>& scene_dir) {
-  json manifest = read_run_manifest(run_dir);
+  json manifest = report::read_run_manifest(run_dir);
   json meta{{"type", "meta"}, {"t", 0.0}, {"set", manifest["set"].value("name", "")}, {"duration", manifest["input"].value("seconds", 0.0)}};
-  const std::optional<fs::path> scene = scene_of_run(manifest, scene_dir);
+  const std::optional<fs::path> scene = report::scene_of_run(manifest, scene_dir);
   if (scene) {
     // The target's first azimuth is the page's reference line; a truth it cannot read costs only that.
     try {

@@ -1,4 +1,4 @@
-#include "run_report.hpp"
+#include "masa/report/run_report.hpp"
 
 #include <cmath>
 #include <functional>
@@ -16,9 +16,9 @@
 #include "masa/runtime/agent.hpp"
 #include "masa/scene_truth/scene_truth.hpp"
 #include "masa/subprocess/subprocess.hpp"
-#include "svg_chart.hpp"
+#include "masa/report/svg_chart.hpp"
 
-namespace masa::cli {
+namespace masa::report {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -329,4 +329,4 @@ ReportResult write_report(const ReportRequest& req) {
   return result;
 }
 
-}  // namespace masa::cli
+}  // namespace masa::report

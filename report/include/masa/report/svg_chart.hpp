@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace masa::cli {
+namespace masa::report {
 
 struct ChartSeries {
   enum class Style { Line, Steps, Points } style = Style::Line;
@@ -29,4 +29,4 @@ std::string chart_to_svg(const Chart& chart);
 // A distinguishable colour for series number i.
 std::string series_color(int i);
 
-}  // namespace masa::cli
+}  // namespace masa::report

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace masa::cli {
+namespace masa::report {
 
 struct ReportRequest {
   std::filesystem::path run_dir;
@@ -32,4 +32,4 @@ nlohmann::json read_run_manifest(const std::filesystem::path& run_dir);
 std::optional<std::filesystem::path> scene_of_run(const nlohmann::json& manifest,
                                                   const std::optional<std::filesystem::path>& given);
 
-}  // namespace masa::cli
+}  // namespace masa::report

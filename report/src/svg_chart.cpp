@@ -1,4 +1,4 @@
-#include "svg_chart.hpp"
+#include "masa/report/svg_chart.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-namespace masa::cli {
+namespace masa::report {
 
 std::string series_color(int i) {
   static const char* palette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
@@ -145,4 +145,4 @@ std::string chart_to_svg(const Chart& c) {
   return o.str();
 }
 
-}  // namespace masa::cli
+}  // namespace masa::report
