@@ -29,15 +29,15 @@ masa_fuzz_target(array_yaml DEPS masa::runtime)
 masa_fuzz_target(libsvm_model DEPS masa::classification ${MASA_LIBSVM})
 target_include_directories(fuzz_libsvm_model PRIVATE "${MASA_LIBSVM_INCLUDE}")
 masa_fuzz_target(dds_sample DEPS masa::dds)
-# The scene YAML reader (scenes/); the run-directory reader lives in the CLI (objects: both
-# libraries named, as for masa).
+# The scene YAML reader (scenes/) and the run-directory readers (report/ and the dashboard's replay).
 masa_fuzz_target(scene_yaml DEPS masa::scenes)
-masa_fuzz_target(run_topics DEPS masa_cli masa_agents)
+masa_fuzz_target(run_topics DEPS masa::report masa::dashboard)
 
-# The smoke run CI does: each library-level target 10 s under libFuzzer from a fresh corpus with
-# a fixed seed (repeatable), built with clang in a folder of its own. The two CLI targets
-# (scene_yaml, run_topics) would make it compile most of the project with clang; they are built
-# and replayed above, and fuzzed by scripts/fuzz.sh, which runs the long ones.
+# The smoke run CI does: each parser-level target 10 s under libFuzzer from a fresh corpus with
+# a fixed seed (repeatable), built with clang in a folder of its own. The two reader targets
+# (scene_yaml, run_topics) would make it compile most of the project with clang (the simulator,
+# DDS, the dashboard); they are built and replayed above, and fuzzed by scripts/fuzz.sh, which
+# runs the long ones.
 if(NOT MASA_FUZZ)
   find_program(MASA_CLANGXX clang++)
   if(MASA_CLANGXX)

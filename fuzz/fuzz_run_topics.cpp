@@ -3,7 +3,7 @@
 // readers must refuse what is malformed with rt::ConfigError or skip it, never crash.
 #include <fstream>
 
-#include "dashboard_server.hpp"
+#include "masa/dashboard/dashboard_server.hpp"
 #include "fuzz_input.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/report/run_report.hpp"
@@ -23,9 +23,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     (void)masa::report::write_report(r);
   } catch (const masa::rt::ConfigError&) {
   }
-  masa::cli::EventHub hub(1000);
+  masa::dashboard::EventHub hub(1000);
   try {
-    masa::cli::replay_run(run, hub, 0.0, std::nullopt);
+    masa::dashboard::replay_run(run, hub, 0.0, std::nullopt);
   } catch (const masa::rt::ConfigError&) {
   }
   return 0;

@@ -66,9 +66,9 @@ fi
 if ! command -v npm >/dev/null; then
   DEBIAN_FRONTEND=noninteractive ${SUDO:-} apt-get install -y -qq --no-install-recommends nodejs npm
 fi
-if [ ! -f apps/masa/web/node_modules/uplot/dist/uPlot.iife.min.js ] ||
-   [ apps/masa/web/package-lock.json -nt apps/masa/web/node_modules/.package-lock.json ]; then
-  npm ci --prefix apps/masa/web --no-audit --no-fund --loglevel=error
+if [ ! -f dashboard/web/node_modules/uplot/dist/uPlot.iife.min.js ] ||
+   [ dashboard/web/package-lock.json -nt dashboard/web/node_modules/.package-lock.json ]; then
+  npm ci --prefix dashboard/web --no-audit --no-fund --loglevel=error
 fi
 
 build_dir="${MASA_BUILD_DIR:-build}"

@@ -7,7 +7,10 @@ add_library(masa_cli OBJECT ${MASA_CLI_SOURCES})
 target_include_directories(masa_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(masa_cli PRIVATE ${MASA_WARNINGS})
 target_compile_definitions(masa_cli PRIVATE MASA_GIT_HASH="${MASA_GIT_HASH}" MASA_VERSION="${PROJECT_VERSION}")
-target_link_libraries(masa_cli PUBLIC masa::scenes masa::offline masa::evaluation masa::report masa::agents masa::runtime masa::audio_io masa::dsp CLI11::CLI11 spdlog::spdlog)
+# What the commands do lives in the libraries beside runtime/ (scenes, offline runs, evaluation,
+# report, dashboard); the *.cmake files here add what the remaining commands link.
+target_link_libraries(masa_cli PUBLIC masa::scenes masa::offline masa::evaluation masa::report masa::dashboard
+                      masa::agents masa::runtime masa::audio_io masa::dsp CLI11::CLI11 spdlog::spdlog)
 file(GLOB MASA_CLI_DEPS "${CMAKE_CURRENT_SOURCE_DIR}/*.cmake")
 foreach(dep IN LISTS MASA_CLI_DEPS)
   include("${dep}")

@@ -29,7 +29,7 @@
 #include <spdlog/spdlog.h>
 
 #include "command_registry.hpp"
-#include "dashboard_server.hpp"
+#include "masa/dashboard/dashboard_server.hpp"
 #include "tmux_panes.hpp"
 #include "live_host.hpp"
 #include "masa/dds/security.hpp"
@@ -675,9 +675,9 @@ std::function<int()> add_coord(CLI::App& app) {
     }
     Coordinator::block_handled_signals();
     Coordinator c(*r, std::move(set));
-    std::unique_ptr<masa::cli::LiveDashboard> dash;
+    std::unique_ptr<masa::dashboard::LiveDashboard> dash;
     if (*dashboard) {
-      dash = std::make_unique<masa::cli::LiveDashboard>("127.0.0.1", *dashboard_port);
+      dash = std::make_unique<masa::dashboard::LiveDashboard>("127.0.0.1", *dashboard_port);
       dash->start();
       std::printf("[coord] dashboard: %s\n", dash->url().c_str());
       std::fflush(stdout);

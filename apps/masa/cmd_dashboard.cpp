@@ -6,7 +6,7 @@
 
 #include "command_registry.hpp"
 #include "masa/runtime/agent.hpp"
-#include "dashboard_server.hpp"
+#include "masa/dashboard/dashboard_server.hpp"
 
 namespace {
 
@@ -18,7 +18,7 @@ bool should_stop(std::chrono::steady_clock::time_point t0, double exit_after) {
 }
 
 int serve_live(const std::string& host, int port, double exit_after) {
-  masa::cli::LiveDashboard dash(host, port);
+  masa::dashboard::LiveDashboard dash(host, port);
   dash.start();
   std::printf("dashboard: %s (live, DDS domain %d; Ctrl-C to stop)\n", dash.url().c_str(), dash.domain());
   std::fflush(stdout);
@@ -51,8 +51,8 @@ std::function<int()> add_dashboard(CLI::App& app) {
     if (!std::filesystem::exists(std::filesystem::path(o->run_dir) / "manifest.json")) {
       throw masa::rt::ConfigError(o->run_dir + ": not a run directory (no manifest.json; make one with `masa run`)");
     }
-    masa::cli::EventHub hub;
-    masa::cli::DashboardServer server(hub, o->host, o->port);
+    masa::dashboard::EventHub hub;
+    masa::dashboard::DashboardServer server(hub, o->host, o->port);
     server.start();
     std::printf("dashboard: %s (Ctrl-C to stop)\n", server.url().c_str());
     std::fflush(stdout);
@@ -63,7 +63,7 @@ std::function<int()> add_dashboard(CLI::App& app) {
     std::exception_ptr failure;
     std::thread feeder([&] {
       try {
-        masa::cli::replay_run(o->run_dir, hub, o->at_once ? 0.0 : o->speed, scene);
+        masa::dashboard::replay_run(o->run_dir, hub, o->at_once ? 0.0 : o->speed, scene);
       } catch (...) {
         failure = std::current_exception();
         stop_requested = 1;

@@ -7,7 +7,7 @@
 
 #include "masa/offline/batch_run.hpp"
 #include "command_registry.hpp"
-#include "dashboard_server.hpp"
+#include "masa/dashboard/dashboard_server.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "masa/offline/offline_run.hpp"
 
@@ -61,22 +61,22 @@ std::function<int()> add_run(CLI::App& app) {
                   summary["wall_seconds"].get<double>(), (req->out / "summary.md").string().c_str());
       return summary["failed"].get<int>() == 0 ? masa::cli::kExitOk : masa::cli::kExitBadInput;
     }
-    std::unique_ptr<masa::cli::EventHub> hub;
-    std::unique_ptr<masa::cli::DashboardServer> server;
+    std::unique_ptr<masa::dashboard::EventHub> hub;
+    std::unique_ptr<masa::dashboard::DashboardServer> server;
     if (*dashboard) {
-      hub = std::make_unique<masa::cli::EventHub>();
-      server = std::make_unique<masa::cli::DashboardServer>(*hub, "127.0.0.1", *port);
+      hub = std::make_unique<masa::dashboard::EventHub>();
+      server = std::make_unique<masa::dashboard::DashboardServer>(*hub, "127.0.0.1", *port);
       server->start();
       std::printf("dashboard: %s\n", server->url().c_str());
       std::fflush(stdout);
       hub->push({{"type", "meta"}, {"t", 0.0}, {"set", req->set}});
       req->on_message = [h = hub.get()](const std::string& topic, double t, const nlohmann::json& msg) {
-        if (auto e = masa::cli::dashboard_event(topic, t, msg)) h->push(*e);
+        if (auto e = masa::dashboard::dashboard_event(topic, t, msg)) h->push(*e);
       };
     }
     const auto manifest = masa::offline::run_offline(*req);
     if (hub) {
-      hub->push(masa::cli::stats_event(manifest["statistics"], manifest["input"]["seconds"].get<double>()));
+      hub->push(masa::dashboard::stats_event(manifest["statistics"], manifest["input"]["seconds"].get<double>()));
       hub->push({{"type", "end"}, {"t", manifest["input"]["seconds"]}});
     }
     if (*json) {

@@ -1,4 +1,4 @@
-# The page in a browser: only when it is built in (MASA_DASHBOARD_PAGE, apps/masa/dashboard.cmake).
+# The page in a browser: only when it is built in (MASA_DASHBOARD_PAGE, dashboard/CMakeLists.txt).
 if(MASA_DASHBOARD_PAGE)
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 masa_test(test_dashboard
@@ -24,6 +24,6 @@ add_dependencies(test_dashboard_dds masa)
 # The server's limits (history, Host check, stream count) in-process.
 masa_test(test_dashboard_server
   SOURCES test_dashboard_server.cpp
-  DEPS masa_cli masa_agents PkgConfig::HTTPLIB
+  DEPS masa::dashboard PkgConfig::HTTPLIB
   LABELS integration
   TIMEOUT 60)

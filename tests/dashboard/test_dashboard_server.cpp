@@ -13,10 +13,10 @@
 #include <thread>
 #include <vector>
 
-#include "dashboard_server.hpp"
+#include "masa/dashboard/dashboard_server.hpp"
 
-using masa::cli::DashboardServer;
-using masa::cli::EventHub;
+using masa::dashboard::DashboardServer;
+using masa::dashboard::EventHub;
 using nlohmann::json;
 
 namespace {
@@ -67,14 +67,14 @@ TEST(EventHub, KeepsABoundedHistoryAndTheMeta) {
 }
 
 TEST(DashboardServer, AnswersOnlyItsOwnHostName) {
-  EXPECT_TRUE(masa::cli::dashboard_host_allowed("127.0.0.1:8765", "127.0.0.1", 8765));
-  EXPECT_TRUE(masa::cli::dashboard_host_allowed("localhost:8765", "127.0.0.1", 8765));
-  EXPECT_TRUE(masa::cli::dashboard_host_allowed("[::1]:8765", "127.0.0.1", 8765));
-  EXPECT_TRUE(masa::cli::dashboard_host_allowed("LOCALHOST", "127.0.0.1", 8765));
-  EXPECT_FALSE(masa::cli::dashboard_host_allowed("evil.example:8765", "127.0.0.1", 8765));
-  EXPECT_FALSE(masa::cli::dashboard_host_allowed("127.0.0.1:9999", "127.0.0.1", 8765));
-  EXPECT_FALSE(masa::cli::dashboard_host_allowed("", "127.0.0.1", 8765));
-  EXPECT_TRUE(masa::cli::dashboard_host_allowed("10.1.2.3:80", "10.1.2.3", 80));
+  EXPECT_TRUE(masa::dashboard::dashboard_host_allowed("127.0.0.1:8765", "127.0.0.1", 8765));
+  EXPECT_TRUE(masa::dashboard::dashboard_host_allowed("localhost:8765", "127.0.0.1", 8765));
+  EXPECT_TRUE(masa::dashboard::dashboard_host_allowed("[::1]:8765", "127.0.0.1", 8765));
+  EXPECT_TRUE(masa::dashboard::dashboard_host_allowed("LOCALHOST", "127.0.0.1", 8765));
+  EXPECT_FALSE(masa::dashboard::dashboard_host_allowed("evil.example:8765", "127.0.0.1", 8765));
+  EXPECT_FALSE(masa::dashboard::dashboard_host_allowed("127.0.0.1:9999", "127.0.0.1", 8765));
+  EXPECT_FALSE(masa::dashboard::dashboard_host_allowed("", "127.0.0.1", 8765));
+  EXPECT_TRUE(masa::dashboard::dashboard_host_allowed("10.1.2.3:80", "10.1.2.3", 80));
 
   EventHub hub;
   DashboardServer server(hub, "127.0.0.1", 0);

@@ -1,4 +1,4 @@
-#include "dashboard_server.hpp"
+#include "masa/dashboard/dashboard_server.hpp"
 
 #include <httplib.h>
 
@@ -13,7 +13,7 @@
 #include "masa/scene_truth/scene_truth.hpp"
 #include "masa/report/run_report.hpp"
 
-namespace masa::cli {
+namespace masa::dashboard {
 
 namespace web {
 struct EmbeddedFile {
@@ -358,4 +358,4 @@ void replay_run(const fs::path& run_dir, EventHub& hub, double speed, const std:
   hub.push(json{{"type", "end"}, {"t", end_t}});
 }
 
-}  // namespace masa::cli
+}  // namespace masa::dashboard

@@ -1,6 +1,6 @@
 #pragma once
 // `masa dashboard`: a small HTTP server on localhost that streams a run's messages to a
-// browser page over server-sent events. The page (apps/masa/web, uPlot from npm) is embedded
+// browser page over server-sent events. The page (dashboard/web, uPlot from npm) is embedded
 // in the binary. The latest events are kept (a bounded history), so a page opened late still
 // sees the recent past. The server answers only requests whose Host header names it (a web
 // page elsewhere cannot read the telemetry through DNS rebinding) and serves a bounded number
@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace masa::cli {
+namespace masa::dashboard {
 
 // The event the page draws for one message on `topic` at time t (seconds); nothing for
 // topics it does not show. Events: meta, tracks, theta_est, theta, quality, sound_class,
@@ -101,4 +101,4 @@ class LiveDashboard {
 void replay_run(const std::filesystem::path& run_dir, EventHub& hub, double speed,
                 const std::optional<std::filesystem::path>& scene_dir);
 
-}  // namespace masa::cli
+}  // namespace masa::dashboard

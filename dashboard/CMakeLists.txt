@@ -1,6 +1,9 @@
-# The dashboard: cpp-httplib (Debian libcpp-httplib-dev) and the web assets embedded in the
-# binary. uPlot comes from npm; scripts/setup.sh runs `npm ci` in apps/masa/web.
+# The dashboard (`masa dashboard`, `masa coord --dashboard`, `masa run --dashboard`): an HTTP
+# server on cpp-httplib (Debian libcpp-httplib-dev) streaming a run's or the live agents' (over
+# DDS) messages to the page in web/, whose files are embedded in the library. uPlot comes from
+# npm; scripts/setup.sh runs `npm ci` in dashboard/web.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(Threads REQUIRED)
 set(MASA_WEB_DIR "${CMAKE_CURRENT_SOURCE_DIR}/web")
 # The page's plotting library (uPlot) is the only thing the build takes from npm: with the page
 # off, the core builds from Debian packages alone and the server still streams /events.
@@ -27,11 +30,11 @@ endforeach()
 string(REPLACE ";" "\\;" MASA_WEB_FILES_ARG "${MASA_WEB_FILES}")
 add_custom_command(
   OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp"
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp -DNAMESPACE=masa::cli::web
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp -DNAMESPACE=masa::dashboard::web
           "-DFILES=${MASA_WEB_FILES_ARG}" -P "${CMAKE_SOURCE_DIR}/cmake/EmbedFiles.cmake"
   DEPENDS ${MASA_WEB_DEPENDS} "${CMAKE_SOURCE_DIR}/cmake/EmbedFiles.cmake"
   COMMENT "Embedding the dashboard's web assets")
-target_sources(masa_cli PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp")
-target_link_libraries(masa_cli PUBLIC PkgConfig::HTTPLIB)
-# Live mode reads the agents' topics over DDS.
-target_link_libraries(masa_cli PUBLIC masa::dds)
+masa_library(dashboard
+  SOURCES src/dashboard_server.cpp "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp"
+  DEPS masa::runtime nlohmann_json::nlohmann_json  # runtime: its ConfigError is what start() and replay throw
+  PRIVATE_DEPS masa::report masa::scene_truth masa::dds PkgConfig::HTTPLIB Threads::Threads)
