@@ -5,8 +5,8 @@
 
 #include "masa/dashboard/dashboard_server.hpp"
 #include "fuzz_input.hpp"
-#include "masa/runtime/agent.hpp"
 #include "masa/report/run_report.hpp"
+#include "masa/runtime/agent.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto run = masa::fuzz::scratch_dir() / "run";

@@ -5,8 +5,8 @@
 #include <thread>
 
 #include "command_registry.hpp"
-#include "masa/runtime/agent.hpp"
 #include "masa/dashboard/dashboard_server.hpp"
+#include "masa/runtime/agent.hpp"
 
 namespace {
 

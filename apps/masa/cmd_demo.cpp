@@ -17,12 +17,12 @@
 #include <sstream>
 
 #include "command_registry.hpp"
+#include "masa/evaluation/paper_comparison.hpp"
+#include "masa/evaluation/scene_eval.hpp"
+#include "masa/offline/offline_run.hpp"
+#include "masa/report/run_report.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
-#include "masa/offline/offline_run.hpp"
-#include "masa/evaluation/paper_comparison.hpp"
-#include "masa/report/run_report.hpp"
-#include "masa/evaluation/scene_eval.hpp"
 #include "masa/scenes/sim_scene.hpp"
 
 namespace {

@@ -5,8 +5,8 @@
 
 #include "command_registry.hpp"
 #include "masa/evaluation/doa_protocol.hpp"
-#include "masa/runtime/agent.hpp"
 #include "masa/offline/offline_run.hpp"
+#include "masa/runtime/agent.hpp"
 
 namespace {
 

@@ -8,10 +8,10 @@
 #include <sstream>
 
 #include "command_registry.hpp"
-#include "masa/runtime/agent.hpp"
-#include "masa/offline/offline_run.hpp"
-#include "masa/scenes/temp_dirs.hpp"
 #include "masa/evaluation/scene_eval.hpp"
+#include "masa/offline/offline_run.hpp"
+#include "masa/runtime/agent.hpp"
+#include "masa/scenes/temp_dirs.hpp"
 
 namespace {
 

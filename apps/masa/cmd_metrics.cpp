@@ -4,10 +4,10 @@
 
 #include "command_registry.hpp"
 #include "masa/audio_io/wav_file.hpp"
-#include "masa/metrics/stoi.hpp"
-#include "masa/runtime/agent.hpp"
 #include "masa/evaluation/metric_report.hpp"
 #include "masa/evaluation/segmented_scoring.hpp"
+#include "masa/metrics/stoi.hpp"
+#include "masa/runtime/agent.hpp"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include "masa/offline/batch_run.hpp"
 #include "command_registry.hpp"
 #include "masa/dashboard/dashboard_server.hpp"
-#include "masa/runtime/set_config.hpp"
 #include "masa/offline/offline_run.hpp"
+#include "masa/runtime/set_config.hpp"
 
 #include <chrono>
 #include <csignal>

@@ -5,12 +5,12 @@
 
 #include <filesystem>
 
+#include "masa/scenes/sim_scene.hpp"
 #include "masa/sim/convolution.hpp"
 #include "masa/sim/image_source.hpp"
 #include "masa/sim/noise.hpp"
 #include "masa/sim/rt60_fit.hpp"
 #include "masa/sim/scene.hpp"
-#include "masa/scenes/sim_scene.hpp"
 
 namespace {
 

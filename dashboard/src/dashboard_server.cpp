@@ -8,10 +8,10 @@
 #include <fstream>
 
 #include "masa/dds/transport.hpp"
+#include "masa/report/run_report.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/topic_type.hpp"
 #include "masa/scene_truth/scene_truth.hpp"
-#include "masa/report/run_report.hpp"
 
 namespace masa::dashboard {
 

@@ -11,12 +11,12 @@
 
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/core/angles.hpp"
+#include "masa/evaluation/segmented_scoring.hpp"
+#include "masa/offline/offline_run.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/graph.hpp"
 #include "masa/runtime/offline_executor.hpp"
 #include "masa/runtime/set_config.hpp"
-#include "masa/offline/offline_run.hpp"
-#include "masa/evaluation/segmented_scoring.hpp"
 
 namespace masa::evaluation {
 

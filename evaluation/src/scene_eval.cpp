@@ -10,12 +10,12 @@
 #include <sstream>
 
 #include "masa/audio_io/wav_file.hpp"
+#include "masa/evaluation/segmented_scoring.hpp"
+#include "masa/offline/offline_run.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
 #include "masa/runtime/set_config.hpp"
 #include "masa/scene_truth/scene_truth.hpp"
-#include "masa/offline/offline_run.hpp"
-#include "masa/evaluation/segmented_scoring.hpp"
 
 namespace masa::evaluation {
 

@@ -13,10 +13,10 @@
 #include <spdlog/spdlog.h>
 
 #include "masa/metrics/doa_error.hpp"
+#include "masa/report/svg_chart.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/scene_truth/scene_truth.hpp"
 #include "masa/subprocess/subprocess.hpp"
-#include "masa/report/svg_chart.hpp"
 
 namespace masa::report {
 

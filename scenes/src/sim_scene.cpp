@@ -16,9 +16,9 @@
 #include "masa/dsp/resampler.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
+#include "masa/scenes/temp_dirs.hpp"
 #include "masa/speech_corpus/speech_corpus.hpp"
 #include "masa/urban_sounds/urban_sounds.hpp"
-#include "masa/scenes/temp_dirs.hpp"
 
 namespace masa::scenes {
 

@@ -10,10 +10,10 @@
 
 #include "cli_capture.hpp"
 #include "masa/audio_io/wav_file.hpp"
+#include "masa/evaluation/scene_eval.hpp"
 #include "masa/metrics/bss_eval.hpp"
 #include "masa/metrics/si_sdr.hpp"
 #include "masa/metrics/stoi.hpp"
-#include "masa/evaluation/scene_eval.hpp"
 #include "signals.hpp"
 
 namespace fs = std::filesystem;

@@ -14,8 +14,8 @@
 
 #include "masa/audio_io/wav_file.hpp"
 #include "masa/runtime/agent.hpp"
-#include "masa/sim/scene.hpp"
 #include "masa/scenes/sim_scene.hpp"
+#include "masa/sim/scene.hpp"
 #include "sim_test_support.hpp"
 
 namespace masa::sim {

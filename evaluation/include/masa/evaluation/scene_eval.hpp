@@ -22,9 +22,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "masa/metrics/doa_error.hpp"
 #include "masa/evaluation/metric_report.hpp"
 #include "masa/evaluation/segmented_scoring.hpp"
+#include "masa/metrics/doa_error.hpp"
 
 namespace masa::evaluation {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "masa/runtime/offline_input.hpp"
 #include "masa/evaluation/metric_report.hpp"
+#include "masa/runtime/offline_input.hpp"
 
 namespace masa::evaluation {
 

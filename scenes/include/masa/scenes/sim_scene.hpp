@@ -11,8 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "masa/sim/random_scene.hpp"
 #include "masa/scene_signals/signal_provider.hpp"
+#include "masa/sim/random_scene.hpp"
 #include "masa/sim/scene.hpp"
 
 namespace masa::scenes {
