@@ -3,10 +3,10 @@
 // readers must refuse what is malformed with rt::ConfigError or skip it, never crash.
 #include <fstream>
 
-#include "dashboard_server.hpp"
+#include "masa/dashboard/dashboard_server.hpp"
 #include "fuzz_input.hpp"
+#include "masa/report/run_report.hpp"
 #include "masa/runtime/agent.hpp"
-#include "run_report.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto run = masa::fuzz::scratch_dir() / "run";
@@ -17,15 +17,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   }
   try {
-    masa::cli::ReportRequest r;
+    masa::report::ReportRequest r;
     r.run_dir = run;
     r.png = false;
-    (void)masa::cli::write_report(r);
+    (void)masa::report::write_report(r);
   } catch (const masa::rt::ConfigError&) {
   }
-  masa::cli::EventHub hub(1000);
+  masa::dashboard::EventHub hub(1000);
   try {
-    masa::cli::replay_run(run, hub, 0.0, std::nullopt);
+    masa::dashboard::replay_run(run, hub, 0.0, std::nullopt);
   } catch (const masa::rt::ConfigError&) {
   }
   return 0;

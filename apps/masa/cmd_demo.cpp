@@ -17,13 +17,13 @@
 #include <sstream>
 
 #include "command_registry.hpp"
+#include "masa/evaluation/paper_comparison.hpp"
+#include "masa/evaluation/scene_eval.hpp"
+#include "masa/offline/offline_run.hpp"
+#include "masa/report/run_report.hpp"
 #include "masa/runtime/agent.hpp"
 #include "masa/runtime/array_config.hpp"
-#include "offline_run.hpp"
-#include "paper_comparison.hpp"
-#include "run_report.hpp"
-#include "scene_eval.hpp"
-#include "sim_scene.hpp"
+#include "masa/scenes/sim_scene.hpp"
 
 namespace {
 
@@ -54,7 +54,7 @@ std::string load_average() {
   return one + " / " + five + " / " + fifteen;
 }
 
-std::string remedy(const masa::cli::MissingModelFile& m) {
+std::string remedy(const masa::offline::MissingModelFile& m) {
   const std::string p = m.path.string();
   if (m.type == "demucs" || m.type == "demucsmix" || m.type == "lstmmask" || m.type == "lstmmaskmix")
     return "train it with `masa-train " + m.type + " --out DIR --export " + p + "` (docs/training.md)";
@@ -69,9 +69,9 @@ void check_sets_can_run(const std::vector<std::string>& sets, const std::vector<
                         const fs::path& data) {
   std::string problems;
   for (size_t i = 0; i < sets.size(); ++i) {
-    std::vector<masa::cli::MissingModelFile> missing;
+    std::vector<masa::offline::MissingModelFile> missing;
     try {
-      missing = masa::cli::missing_model_files(sets[i], overrides[i], data);
+      missing = masa::offline::missing_model_files(sets[i], overrides[i], data);
     } catch (const ConfigError& e) {
       problems += "\n  set " + sets[i] + ": " + e.what();
       continue;
@@ -88,7 +88,7 @@ void check_sets_can_run(const std::vector<std::string>& sets, const std::vector<
 // mixture are the ones written then.
 nlohmann::json scene_cache_key(const fs::path& spec_file, const std::optional<uint64_t>& seed) {
   return {{"spec", spec_file.string()},
-          {"spec_sha256", masa::cli::sha256_file(spec_file)},
+          {"spec_sha256", masa::offline::sha256_file(spec_file)},
           {"seed", seed ? nlohmann::json(*seed) : nlohmann::json(nullptr)},
           {"render_version", masa::sim::kSceneRenderVersion}};
 }
@@ -102,7 +102,7 @@ bool cached_scene_matches(const fs::path& dir, const nlohmann::json& key) {
     const auto cached = nlohmann::json::parse(in);
     return cached.value("spec_sha256", "") == key["spec_sha256"] && cached.value("seed", nlohmann::json()) == key["seed"] &&
            cached.value("render_version", 0) == key["render_version"] &&
-           cached.value("truth_sha256", "") == masa::cli::sha256_file(dir / "truth.json") &&
+           cached.value("truth_sha256", "") == masa::offline::sha256_file(dir / "truth.json") &&
            cached.value("mixture_bytes", uintmax_t{0}) == fs::file_size(dir / "mixture.wav");
   } catch (const std::exception&) {
     return false;  // unreadable key: simulate again
@@ -149,8 +149,8 @@ std::function<int()> add_demo(CLI::App& app) {
     const auto t_all = Clock::now();
     const fs::path data = masa::rt::default_data_dir();
     const auto sets = split_list(o->sets, "--sets");
-    const auto window = masa::cli::parse_window(o->window);
-    const auto overrides = masa::cli::overrides_per_set(sets, o->overrides, data);
+    const auto window = masa::evaluation::parse_window(o->window);
+    const auto overrides = masa::evaluation::overrides_per_set(sets, o->overrides, data);
     check_sets_can_run(sets, overrides, data);
     const std::string load_at_start = load_average();
     std::vector<Step> steps;
@@ -169,8 +169,8 @@ std::function<int()> add_demo(CLI::App& app) {
         announce("scene " + o->scene.string() + " (given)");
         steps.push_back({"scene (given)", 0.0, o->scene.string()});
       } else {
-        const fs::path spec_file = masa::cli::scene_spec_path(o->preset, data);
-        if (!fs::exists(spec_file)) masa::cli::load_scene_spec(o->preset, data);  // throws the sim's message
+        const fs::path spec_file = masa::scenes::scene_spec_path(o->preset, data);
+        if (!fs::exists(spec_file)) masa::scenes::load_scene_spec(o->preset, data);  // throws the sim's message
         scene_dir = o->out / "scene";
         nlohmann::json key = scene_cache_key(spec_file, o->seed);
         if (!o->resimulate && cached_scene_matches(scene_dir, key)) {
@@ -178,7 +178,7 @@ std::function<int()> add_demo(CLI::App& app) {
           steps.push_back({"scene (cached)", seconds_since(t0), scene_dir.string()});
         } else {
           announce("simulating scene " + o->preset + " into " + scene_dir.string());
-          masa::cli::SimRequest req;
+          masa::scenes::SimRequest req;
           req.scene = o->preset;
           req.out = scene_dir;
           req.spec_options.seed = o->seed;
@@ -191,15 +191,15 @@ std::function<int()> add_demo(CLI::App& app) {
             last = pct;
             std::fprintf(stderr, "  sim: %s %d %% (%.1f s)\n", stage.c_str(), pct, seconds_since(t0));
           };
-          masa::cli::simulate_scene(req);
-          key["truth_sha256"] = masa::cli::sha256_file(scene_dir / "truth.json");
+          masa::scenes::simulate_scene(req);
+          key["truth_sha256"] = masa::offline::sha256_file(scene_dir / "truth.json");
           key["mixture_bytes"] = fs::file_size(scene_dir / "mixture.wav");
           std::ofstream(scene_dir / kCacheFile) << key.dump(2) << "\n";
           steps.push_back({"scene (simulated)", seconds_since(t0), scene_dir.string()});
         }
       }
     }
-    const auto scene = masa::cli::load_scene(scene_dir);
+    const auto scene = masa::evaluation::load_scene(scene_dir);
 
     // Results of an earlier demo must not sit beside this one's: each set's run is replaced as it
     // completes, the rest is removed now.
@@ -207,31 +207,31 @@ std::function<int()> add_demo(CLI::App& app) {
     fs::create_directories(o->out / "enhanced");
 
     // 2. The sets, one after another.
-    std::vector<masa::cli::SetScore> rows, beam_rows;
+    std::vector<masa::evaluation::SetScore> rows, beam_rows;
     for (size_t i = 0; i < sets.size(); ++i) {
       const std::string name = fs::path(sets[i]).stem().string();
-      announce("set " + name + " on " + masa::cli::format_value(scene.duration_s, 1) + " s");
+      announce("set " + name + " on " + masa::evaluation::format_value(scene.duration_s, 1) + " s");
       const auto t0 = Clock::now();
-      masa::cli::SetRunOptions run;
+      masa::evaluation::SetRunOptions run;
       run.overrides = overrides[i];
       run.with_pesq = !o->no_pesq;
       run.data_dir = data;
       const fs::path run_dir = o->out / "runs" / name;
-      rows.push_back(masa::cli::run_and_score_set(scene, sets[i], run_dir, window, run));
+      rows.push_back(masa::evaluation::run_and_score_set(scene, sets[i], run_dir, window, run));
       for (const auto& n : rows.back().notices) std::fprintf(stderr, "  notice: %s\n", n.c_str());
       const double t_run = rows.back().run_wall_s;
       // The same run's beam (its mono /jackaudio, before the enhancer), scored the same way: what
       // the enhancer adds or takes away.
       if (fs::exists(run_dir / "topics" / "jackaudio.wav")) {
-        auto beam = masa::cli::score_run(scene, run_dir, window, {.with_pesq = !o->no_pesq, .stream = "jackaudio"});
+        auto beam = masa::evaluation::score_run(scene, run_dir, window, {.with_pesq = !o->no_pesq, .stream = "jackaudio"});
         beam.set = name + " (beam only)";
         beam_rows.push_back(std::move(beam));
       }
-      masa::cli::write_report({run_dir, scene_dir, !o->no_figures});
+      masa::report::write_report({run_dir, scene_dir, !o->no_figures});
       fs::copy_file(run_dir / "topics" / "jackaudio_filtered.wav", o->out / "enhanced" / (name + ".wav"),
                     fs::copy_options::overwrite_existing);
       // The agent that took longest: where the time goes when the demo is slow.
-      const auto manifest = masa::cli::read_run_manifest(run_dir);
+      const auto manifest = masa::report::read_run_manifest(run_dir);
       std::string slowest;
       double slowest_s = -1;
       for (const auto& [agent, st] : manifest["statistics"].items()) {
@@ -249,14 +249,14 @@ std::function<int()> add_demo(CLI::App& app) {
     // 3. The table.
     announce("table");
     const double total_s = seconds_since(t_all);
-    const auto ordering = masa::cli::check_paper_ordering(rows);
+    const auto ordering = masa::evaluation::check_paper_ordering(rows);
     // Beam-only rows follow the sets' (the ordering check reads the sets alone).
-    std::vector<masa::cli::SetScore> table_rows = rows;
+    std::vector<masa::evaluation::SetScore> table_rows = rows;
     table_rows.insert(table_rows.end(), beam_rows.begin(), beam_rows.end());
     std::ostringstream md;
-    md << "### Scene " << (o->scene.empty() ? o->preset : o->scene.string()) << " (" << masa::cli::format_value(scene.duration_s, 1)
+    md << "### Scene " << (o->scene.empty() ? o->preset : o->scene.string()) << " (" << masa::evaluation::format_value(scene.duration_s, 1)
        << " s), window " << window.text << "\n\n";
-    md << masa::cli::comparison_markdown(table_rows) << "\n";
+    md << masa::evaluation::comparison_markdown(table_rows) << "\n";
     md << "\"paper\": the MASA paper's Table globalresults (its own 120-s car-horn recording, last 30 s); it has no "
           "DOACorrectionMix row.";
     bool pesq_missing = false;
@@ -269,15 +269,15 @@ std::function<int()> add_demo(CLI::App& app) {
       md << "\n";
     }
     md << "| step | wall (s) | detail |\n|---|---|---|\n";
-    for (const auto& s : steps) md << "| " << s.name << " | " << masa::cli::format_value(s.wall_s, 1) << " | " << s.detail << " |\n";
-    md << "| **total** | **" << masa::cli::format_value(total_s, 1) << "** | load average (1/5/15 min) at start " << load_at_start
+    for (const auto& s : steps) md << "| " << s.name << " | " << masa::evaluation::format_value(s.wall_s, 1) << " | " << s.detail << " |\n";
+    md << "| **total** | **" << masa::evaluation::format_value(total_s, 1) << "** | load average (1/5/15 min) at start " << load_at_start
        << ", at end " << load_average() << " |\n";
 
-    nlohmann::json js = masa::cli::eval_json(rows, scene, window);
-    js["beam_only"] = masa::cli::eval_json(beam_rows, scene, window)["sets"];
+    nlohmann::json js = masa::evaluation::eval_json(rows, scene, window);
+    js["beam_only"] = masa::evaluation::eval_json(beam_rows, scene, window)["sets"];
     js["paper_table"] = "globalresults";
     for (auto& s : js["sets"]) {
-      if (const auto* p = masa::cli::paper_row(s["set"].get<std::string>()))
+      if (const auto* p = masa::evaluation::paper_row(s["set"].get<std::string>()))
         s["paper"] = {{"doa_error_deg", p->doa_error_deg}, {"stoi", p->stoi}, {"pesq", p->pesq}, {"sdr_db", p->sdr_db}};
     }
     js["ordering"] = {{"evaluated", ordering.evaluated}, {"holds", ordering.holds}, {"lines", ordering.lines}};
