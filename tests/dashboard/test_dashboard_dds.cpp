@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <signal.h>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -17,10 +19,28 @@
 namespace fs = std::filesystem;
 
 namespace {
+// Starts a command in the background, logging to `log`; returns its process id (0 on failure).
+// Each test stops what it started by that id: a pattern (pkill -f) would also stop the
+// dashboard of a test running beside it.
+pid_t start_background(const std::string& command, const fs::path& log) {
+  const fs::path pid_file = log.string() + ".pid";
+  if (std::system((command + " > " + log.string() + " 2>&1 & echo $! > " + pid_file.string()).c_str()) != 0) return 0;
+  std::ifstream in(pid_file);
+  pid_t pid = 0;
+  in >> pid;
+  fs::remove(pid_file);
+  return pid;
+}
+
+void stop(pid_t pid) {
+  if (pid > 0) ::kill(pid, SIGTERM);
+}
+
 // Starts `masa dashboard` (live over DDS) in the background, logging to `log`; returns its port
-// or 0 when it did not report its address within 10 s.
-int start_live_dashboard(const fs::path& log) {
-  if (std::system((std::string(MASA_BINARY) + " dashboard --port 0 --exit-after 40 > " + log.string() + " 2>&1 &").c_str()) != 0) return 0;
+// (0 when it did not report its address within 10 s) and sets pid.
+int start_live_dashboard(const fs::path& log, pid_t& pid) {
+  pid = start_background(std::string(MASA_BINARY) + " dashboard --port 0 --exit-after 40", log);
+  if (pid <= 0) return 0;
   for (int i = 0; i < 200; ++i) {
     std::ifstream in(log);
     std::stringstream s;
@@ -37,7 +57,9 @@ int start_live_dashboard(const fs::path& log) {
 TEST(DashboardLive, ShowsThetaPublishedOverDds) {
   masa::testing::use_loopback_dds();
   const fs::path log = fs::temp_directory_path() / ("masa_dash_dds_" + std::to_string(::getpid()) + ".log");
-  const int port = start_live_dashboard(log);
+  pid_t dashboard = 0;
+  const int port = start_live_dashboard(log, dashboard);
+  if (port <= 0) stop(dashboard);
   ASSERT_GT(port, 0) << "dashboard did not start";
 
   masa::dds::DdsTransport dds;
@@ -62,7 +84,8 @@ TEST(DashboardLive, ShowsThetaPublishedOverDds) {
   });
   publisher.join();
   dds.stop();
-  std::system(("pkill -f 'masa dashboard --port 0 --exit-after 40' 2>/dev/null; rm -f " + log.string()).c_str());
+  stop(dashboard);
+  fs::remove(log);
   EXPECT_TRUE(seen) << stream.substr(0, 400);
   EXPECT_NE(stream.find("\"value\":12.5"), std::string::npos);
   EXPECT_NE(stream.find("live (DDS domain"), std::string::npos);
@@ -75,13 +98,15 @@ TEST(DashboardLive, ShowsTheStatisticsOfALiveProcess) {
   const std::string tag = std::to_string(::getpid());
   const fs::path log = fs::temp_directory_path() / ("masa_dash_stats_" + tag + ".log");
   const fs::path agent_log = fs::temp_directory_path() / ("masa_dash_stats_agent_" + tag + ".log");
-  const int port = start_live_dashboard(log);
+  pid_t dashboard = 0;
+  const int port = start_live_dashboard(log, dashboard);
+  if (port <= 0) stop(dashboard);
   ASSERT_GT(port, 0) << "dashboard did not start";
   const std::string client = "stats_probe_" + tag;
-  ASSERT_EQ(std::system((std::string(MASA_BINARY) + " agent doaoptimizer_dummy --no-jack --duration 30 --client " + client +
-                         " > " + agent_log.string() + " 2>&1 &")
-                            .c_str()),
-            0);
+  const pid_t agent = start_background(
+      std::string(MASA_BINARY) + " agent doaoptimizer_dummy --no-jack --duration 30 --client " + client, agent_log);
+  if (agent <= 0) stop(dashboard);
+  ASSERT_GT(agent, 0);
   httplib::Client cli("127.0.0.1", port);
   cli.set_read_timeout(20, 0);
   std::string stream;
@@ -93,11 +118,13 @@ TEST(DashboardLive, ShowsTheStatisticsOfALiveProcess) {
     for (size_t at = stream.find(needle); at != std::string::npos; at = stream.find(needle, at + 1)) ++seen;
     return seen < 2;
   });
-  std::system(("pkill -f 'masa dashboard --port 0 --exit-after 40' 2>/dev/null; pkill -f 'client " + client + "' 2>/dev/null").c_str());
+  stop(dashboard);
+  stop(agent);
   EXPECT_GE(seen, 2) << stream.substr(0, 600);
   // The event names the agent and carries its timing and the process's xruns.
   EXPECT_NE(stream.find("\"name\":\"doaoptimizer_dummy\""), std::string::npos) << stream.substr(0, 600);
   EXPECT_NE(stream.find("\"xruns\":0"), std::string::npos) << stream.substr(0, 600);
   EXPECT_NE(stream.find("\"mean_us\":"), std::string::npos) << stream.substr(0, 600);
-  std::system(("rm -f " + log.string() + " " + agent_log.string()).c_str());
+  fs::remove(log);
+  fs::remove(agent_log);
 }
