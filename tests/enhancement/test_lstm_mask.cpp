@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -167,27 +168,23 @@ TEST(LstmMask, BadWeightFilesAreRefusedWithTheKeyNamed) {
   auto m1 = meta;
   m1.erase("n_fft");
   refuse(m1, state, "'n_fft' is missing");
-  auto m2 = meta;
-  m2["n_fft"] = "100";
-  refuse(m2, state, "power of two");
-  auto m3 = meta;
-  m3["hidden"] = "99999999999";
-  refuse(m3, state, "not an integer");
-  auto m4 = meta;
-  m4["architecture"] = "lstmmaskmix";
-  refuse(m4, state, "does not match inputs");
-  auto m5 = meta;
-  m5["max_gain"] = "0.5";
-  refuse(m5, state, "max_gain: must be in [1, 1000]");
+  // One bad metadata value each, and what the error must say.
+  const std::vector<std::array<std::string, 3>> bad_values = {
+      {"n_fft", "100", "power of two"},
+      {"hidden", "99999999999", "not an integer"},
+      {"architecture", "lstmmaskmix", "does not match inputs"},
+      {"max_gain", "0.5", "max_gain: must be in [1, 1000]"},
+      {"gains", "2", "gains: 2 needs the interference input"},
+      {"gains", "3", "gains: must be 1"},
+  };
+  for (const auto& [key, value, expect] : bad_values) {
+    auto m = meta;
+    m[key] = value;
+    refuse(m, state, expect);
+  }
   auto s2 = state;
   s2.erase("output.bias");
   refuse(meta, s2, "output.bias");
-  auto m6 = meta;
-  m6["gains"] = "2";
-  refuse(m6, state, "gains: 2 needs the interference input");
-  auto m7 = meta;
-  m7["gains"] = "3";
-  refuse(m7, state, "gains: must be 1");
   // A two-gain header over one gain's tensors: the output's shape is named.
   auto mix = small(2);
   auto m8 = mix.to_metadata();
