@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Writes docs/results/end_to_end.md from runs: `masa demo` on the paper scene and on the noisy,
-# siren, moving and four presets, plus two figures of the paper run. Every table in the file is
+# siren, moving, four and horncapture presets, plus two figures of the paper run. Every table in the file is
 # what `masa demo --markdown` printed for that scene.
 #
 #   scripts/end_to_end_results.sh [EXTRA DEMO OPTIONS...]   e.g. --set demucsmix.model=PATH
@@ -40,7 +40,7 @@ HEAD
   done)"
   printf 'Overrides: `%s`. Build: `%s`, commit %s. Machine: %s, %s cores.\n\n' "${*:-none}" "$("$masa" --version)" \
     "$(git -C "$root" rev-parse --short=12 HEAD)" "$(uname -sr)" "$(nproc)"
-  for preset in paper noisy siren moving four; do
+  for preset in paper noisy siren moving four horncapture; do
     (cd "$root" && "$masa" demo --preset "$preset" --out "runs/demo-$preset" --markdown "$@")
     echo
   done
