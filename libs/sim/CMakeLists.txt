@@ -1,6 +1,6 @@
 # Room simulation (docs/design.md §6.1): image sources in shoebox rooms, FFT convolution, moving
 # sources, diffuse and sensor noise, scene rendering and the random scene generator. Pure:
-# plain structs in, samples out; YAML and files live in apps/.
+# plain structs in, samples out; YAML and files live in scenes/.
 masa_library(sim
   SOURCES
     src/room.cpp

@@ -171,6 +171,9 @@ TEST(MasaTrain, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   auto mask_inputs = smoke(enhancement::kArchLstmMaskMix, "", 2);
   mask_inputs.mask.inputs = 1;
   expect_refused(mask_inputs, "mask: inputs must be 2 for lstmmaskmix");
+  auto mono_gains = smoke(enhancement::kArchLstmMask, "", 2);
+  mono_gains.mask.gains = 2;  // --mask-gains 2 on the mono model: no interference beam to gain
+  expect_refused(mono_gains, "gains: 2 needs the interference input");
   auto seg = o;
   seg.segment_s = 5.0;
   expect_refused(seg, "segment: must be at least 0.1 s and shorter than the example duration");
