@@ -14,7 +14,7 @@ endif()
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 masa_test(test_dashboard_dds
   SOURCES test_dashboard_dds.cpp
-  DEPS masa::dds masa::runtime PkgConfig::HTTPLIB
+  DEPS masa::dds masa::runtime masa::subprocess PkgConfig::HTTPLIB
   LABELS integration
   TIMEOUT 60)
 target_include_directories(test_dashboard_dds PRIVATE "${PROJECT_SOURCE_DIR}/tests/live")

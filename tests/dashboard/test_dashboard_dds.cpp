@@ -3,52 +3,62 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <poll.h>
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
-#include <fstream>
 #include <regex>
-#include <sstream>
 #include <thread>
 
 #include "live_test_support.hpp"
 #include "masa/dds/transport.hpp"
 #include "masa/messages/messages.hpp"
+#include "masa/subprocess/subprocess.hpp"
 
-namespace fs = std::filesystem;
 
 namespace {
-// Starts a command in the background, logging to `log`; returns its process id (0 on failure).
-// Each test stops what it started by that id: a pattern (pkill -f) would also stop the
-// dashboard of a test running beside it.
-pid_t start_background(const std::string& command, const fs::path& log) {
-  const fs::path pid_file = log.string() + ".pid";
-  if (std::system((command + " > " + log.string() + " 2>&1 & echo $! > " + pid_file.string()).c_str()) != 0) return 0;
-  std::ifstream in(pid_file);
-  pid_t pid = 0;
-  in >> pid;
-  fs::remove(pid_file);
-  return pid;
+// A program started in the background (libs/subprocess: an argument vector, no shell) with its
+// merged output read from a pipe. Each test stops what it started by its id: a pattern
+// (pkill -f) would also stop the dashboard of a test running beside it.
+struct Background {
+  pid_t pid = -1;
+  int fd = -1;
+  std::string out;
+  void drain() {
+    char buf[4096];
+    for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;) out.append(buf, static_cast<size_t>(n));
+  }
+  void stop() {
+    if (pid > 0) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, nullptr, 0);
+      pid = -1;
+    }
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
+  ~Background() { stop(); }
+};
+
+void start_background(Background& b, const std::vector<std::string>& argv) {
+  const auto s = masa::subprocess::spawn(argv);
+  b.pid = s.pid;
+  b.fd = s.output_fd;
 }
 
-void stop(pid_t pid) {
-  if (pid > 0) ::kill(pid, SIGTERM);
-}
-
-// Starts `masa dashboard` (live over DDS) in the background, logging to `log`; returns its port
-// (0 when it did not report its address within 10 s) and sets pid.
-int start_live_dashboard(const fs::path& log, pid_t& pid) {
-  pid = start_background(std::string(MASA_BINARY) + " dashboard --port 0 --exit-after 40", log);
-  if (pid <= 0) return 0;
+// Starts `masa dashboard` (live over DDS); returns its port, or 0 when it did not report its
+// address within 10 s.
+int start_live_dashboard(Background& b) {
+  start_background(b, {MASA_BINARY, "dashboard", "--port", "0", "--exit-after", "40"});
+  const std::regex address("dashboard: http://127\\.0\\.0\\.1:([0-9]+)/");
   for (int i = 0; i < 200; ++i) {
-    std::ifstream in(log);
-    std::stringstream s;
-    s << in.rdbuf();
+    pollfd p{b.fd, POLLIN, 0};
+    ::poll(&p, 1, 50);
+    b.drain();
     std::smatch m;
-    const std::string text = s.str();
-    if (std::regex_search(text, m, std::regex("dashboard: http://127\\.0\\.0\\.1:([0-9]+)/"))) return std::stoi(m[1]);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (std::regex_search(b.out, m, address)) return std::stoi(m[1]);
   }
   return 0;
 }
@@ -56,10 +66,8 @@ int start_live_dashboard(const fs::path& log, pid_t& pid) {
 
 TEST(DashboardLive, ShowsThetaPublishedOverDds) {
   masa::testing::use_loopback_dds();
-  const fs::path log = fs::temp_directory_path() / ("masa_dash_dds_" + std::to_string(::getpid()) + ".log");
-  pid_t dashboard = 0;
-  const int port = start_live_dashboard(log, dashboard);
-  if (port <= 0) stop(dashboard);
+  Background dashboard;
+  const int port = start_live_dashboard(dashboard);
   ASSERT_GT(port, 0) << "dashboard did not start";
 
   masa::dds::DdsTransport dds;
@@ -84,8 +92,7 @@ TEST(DashboardLive, ShowsThetaPublishedOverDds) {
   });
   publisher.join();
   dds.stop();
-  stop(dashboard);
-  fs::remove(log);
+  dashboard.stop();
   EXPECT_TRUE(seen) << stream.substr(0, 400);
   EXPECT_NE(stream.find("\"value\":12.5"), std::string::npos);
   EXPECT_NE(stream.find("live (DDS domain"), std::string::npos);
@@ -96,17 +103,12 @@ TEST(DashboardLive, ShowsThetaPublishedOverDds) {
 TEST(DashboardLive, ShowsTheStatisticsOfALiveProcess) {
   masa::testing::use_loopback_dds();
   const std::string tag = std::to_string(::getpid());
-  const fs::path log = fs::temp_directory_path() / ("masa_dash_stats_" + tag + ".log");
-  const fs::path agent_log = fs::temp_directory_path() / ("masa_dash_stats_agent_" + tag + ".log");
-  pid_t dashboard = 0;
-  const int port = start_live_dashboard(log, dashboard);
-  if (port <= 0) stop(dashboard);
+  Background dashboard;
+  const int port = start_live_dashboard(dashboard);
   ASSERT_GT(port, 0) << "dashboard did not start";
   const std::string client = "stats_probe_" + tag;
-  const pid_t agent = start_background(
-      std::string(MASA_BINARY) + " agent doaoptimizer_dummy --no-jack --duration 30 --client " + client, agent_log);
-  if (agent <= 0) stop(dashboard);
-  ASSERT_GT(agent, 0);
+  Background agent;
+  start_background(agent, {MASA_BINARY, "agent", "doaoptimizer_dummy", "--no-jack", "--duration", "30", "--client", client});
   httplib::Client cli("127.0.0.1", port);
   cli.set_read_timeout(20, 0);
   std::string stream;
@@ -118,13 +120,11 @@ TEST(DashboardLive, ShowsTheStatisticsOfALiveProcess) {
     for (size_t at = stream.find(needle); at != std::string::npos; at = stream.find(needle, at + 1)) ++seen;
     return seen < 2;
   });
-  stop(dashboard);
-  stop(agent);
+  dashboard.stop();
+  agent.stop();
   EXPECT_GE(seen, 2) << stream.substr(0, 600);
   // The event names the agent and carries its timing and the process's xruns.
   EXPECT_NE(stream.find("\"name\":\"doaoptimizer_dummy\""), std::string::npos) << stream.substr(0, 600);
   EXPECT_NE(stream.find("\"xruns\":0"), std::string::npos) << stream.substr(0, 600);
   EXPECT_NE(stream.find("\"mean_us\":"), std::string::npos) << stream.substr(0, 600);
-  fs::remove(log);
-  fs::remove(agent_log);
 }
